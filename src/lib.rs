@@ -1,0 +1,15 @@
+//! vbi — vehicle–bridge interaction by the coupled modal/physical method.
+//!
+//! Code map (data flows top to bottom; a module may import only those above it):
+//!
+//! - [`model`]: the physics — bridge finite elements and their modes, vehicles,
+//!   deck roughness. No I/O.
+//! - [`solver`]: the coupled central-difference stepper (and, later, the uncoupled
+//!   iteration), the static reference and the stepping driver. No I/O.
+//! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
+//! - [`record`]: protobuf channels and the MCAP sink.
+//! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
+
+pub mod model;
+pub mod record;
+pub mod solver;

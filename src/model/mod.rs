@@ -1,0 +1,4 @@
+//! The physical model: bridge finite elements, modal basis, vehicles, roughness.
+
+pub mod beam;
+pub mod roughness;

@@ -1,0 +1,1 @@
+//! Recording: protobuf channels written to MCAP.

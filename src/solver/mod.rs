@@ -1,0 +1,1 @@
+//! Stepping the coupled supersystem.
