@@ -10,6 +10,8 @@
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
+pub mod config;
 pub mod model;
 pub mod record;
+pub mod run;
 pub mod solver;

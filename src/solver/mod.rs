@@ -1,1 +1,71 @@
-//! Stepping the coupled supersystem.
+//! Time stepping of the vehicle–bridge system. No I/O: steppers fill a
+//! [`problem::Snapshot`]; recorders elsewhere turn it into channels.
+
+pub mod coupled;
+pub mod problem;
+pub mod probe;
+pub mod stability;
+
+use thiserror::Error;
+
+/// Failures of the numerical solution.
+#[derive(Debug, Error, PartialEq)]
+pub enum SolverError {
+    /// A non-positive or non-finite time step.
+    #[error("time step dt = {dt} s must be a finite number > 0")]
+    TimeStep {
+        /// The rejected step [s].
+        dt: f64,
+    },
+    /// The time step exceeds the central-difference stability limit.
+    #[error(
+        "dt = {dt:.6e} s exceeds the stable limit {limit:.6e} s of the coupled system \
+         (shortest period T_min = {period:.6e} s, dt_max = T_min/π); \
+         set solver.dt <= {limit:.6e} or solver.dt = \"auto\""
+    )]
+    Unstable {
+        /// The requested step [s].
+        dt: f64,
+        /// The stable limit [s].
+        limit: f64,
+        /// Shortest period of the coupled system [s].
+        period: f64,
+    },
+    /// A constant block that must be invertible is not.
+    #[error("singular {what}")]
+    Singular {
+        /// Which block.
+        what: &'static str,
+    },
+    /// The state became non-finite or absurdly large.
+    #[error("the solution diverged at step {step} (t = {time:.6} s): non-finite or > 1e9 state")]
+    Diverged {
+        /// Step index.
+        step: u64,
+        /// Simulated time [s].
+        time: f64,
+    },
+}
+
+/// Anything that advances the vehicle–bridge state by one time step.
+pub trait Stepper {
+    /// Advances one step; afterwards [`Stepper::snapshot`] holds a complete state.
+    fn advance(&mut self) -> Result<(), SolverError>;
+    /// The latest complete state.
+    fn snapshot(&self) -> &problem::Snapshot;
+    /// Time step Δt [s].
+    fn time_step(&self) -> f64;
+}
+
+impl Stepper for coupled::CoupledStepper<'_> {
+    fn advance(&mut self) -> Result<(), SolverError> {
+        self.step();
+        Ok(())
+    }
+    fn snapshot(&self) -> &problem::Snapshot {
+        coupled::CoupledStepper::snapshot(self)
+    }
+    fn time_step(&self) -> f64 {
+        self.dt()
+    }
+}

@@ -1,0 +1,35 @@
+//! The command line: clap definitions and one file per subcommand.
+
+mod info;
+mod modes;
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Vehicle–bridge interaction: coupled modal/physical simulation recorded to MCAP.
+#[derive(Debug, Parser)]
+#[command(name = "vbi", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a config and record it to MCAP.
+    Run(run::RunArgs),
+    /// Print the bridge's natural frequencies and the vehicles' own frequencies.
+    Modes(modes::ModesArgs),
+    /// Describe a recording: topics, counts, time span, metadata, summary.
+    Info(info::InfoArgs),
+}
+
+/// Runs the chosen subcommand.
+pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Run(args) => run::run(args),
+        Command::Modes(args) => modes::run(args),
+        Command::Info(args) => info::run(args),
+    }
+}

@@ -1,0 +1,40 @@
+//! `vbi modes CONFIG`: natural frequencies as a table.
+
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Args)]
+pub struct ModesArgs {
+    /// Config file (TOML).
+    config: PathBuf,
+    /// Override a config value by its dotted key, e.g. --set bridge.modes=10.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn run(args: ModesArgs) -> anyhow::Result<ExitCode> {
+    let loaded = vbi::config::load(&args.config, &args.set)?;
+    let model = vbi::config::build_model(&loaded)?;
+    println!("bridge: {} modes", model.bridge_frequencies_hz.len());
+    println!("{:>6} {:>14} {:>14}", "mode", "f [Hz]", "T [s]");
+    for (j, f) in model.bridge_frequencies_hz.iter().enumerate() {
+        println!("{:>6} {:>14.6} {:>14.6e}", j + 1, f, 1.0 / f);
+    }
+    for (i, (kind, freqs)) in model
+        .vehicle_kinds
+        .iter()
+        .zip(&model.vehicle_frequencies_hz)
+        .enumerate()
+    {
+        println!();
+        println!("vehicle {i} ({kind}) on rigid ground: {} modes", freqs.len());
+        if freqs.is_empty() {
+            println!("  (no dofs: a moving force)");
+        }
+        for (j, f) in freqs.iter().enumerate() {
+            println!("{:>6} {:>14.6} {:>14.6e}", j + 1, f, 1.0 / f);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

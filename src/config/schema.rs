@@ -1,0 +1,342 @@
+//! The TOML configuration as written by users: serde structs, unknown keys
+//! denied. Physical validation happens in [`super::build`].
+
+use serde::Deserialize;
+
+/// A whole run: bridge, vehicles, roughness, solver.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Optional title, recorded in the metadata.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The bridge.
+    pub bridge: BridgeConfig,
+    /// One table per vehicle (`[[vehicles]]`); each is checked against its `type`.
+    pub vehicles: Vec<toml::Table>,
+    /// Deck roughness; absent means a smooth deck.
+    #[serde(default)]
+    pub roughness: Option<toml::Table>,
+    /// Time stepping.
+    #[serde(default)]
+    pub solver: SolverConfig,
+}
+
+/// Supports and material of a 2-D beam bridge.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BridgeConfig {
+    /// Model kind; only `beam` (2-D Euler–Bernoulli) so far.
+    #[serde(rename = "type", default = "default_bridge_type")]
+    pub kind: String,
+    /// Span lengths [m], left to right.
+    pub spans: Vec<f64>,
+    /// Finite elements per span.
+    #[serde(default = "default_elements")]
+    pub elements_per_span: usize,
+    /// One support per station (span ends), `pinned`, `roller` or `fixed`;
+    /// default: pinned at the left end, rollers elsewhere.
+    #[serde(default)]
+    pub supports: Option<Vec<crate::model::beam::Support>>,
+    /// Number of modes r kept in the modal basis.
+    pub modes: usize,
+    /// Young's modulus E [Pa] (with `I`, or give `EI`).
+    #[serde(rename = "E", default)]
+    pub e: Option<f64>,
+    /// Second moment of area I [m⁴].
+    #[serde(rename = "I", default)]
+    pub i: Option<f64>,
+    /// Bending stiffness EI [N m²] (instead of E and I).
+    #[serde(rename = "EI", default)]
+    pub ei: Option<f64>,
+    /// Density ρ [kg/m³] (with `A`, or give `mass_per_length`).
+    #[serde(default)]
+    pub rho: Option<f64>,
+    /// Cross-section area A [m²].
+    #[serde(rename = "A", default)]
+    pub area: Option<f64>,
+    /// Mass per unit length m [kg/m].
+    #[serde(default)]
+    pub mass_per_length: Option<f64>,
+    /// Position x [m] of the deflection probe (`/bridge/midspan`); default: middle of the first span.
+    #[serde(default)]
+    pub probe_x: Option<f64>,
+    /// Modal damping; absent means undamped.
+    #[serde(default)]
+    pub damping: Option<DampingConfig>,
+}
+
+fn default_bridge_type() -> String {
+    "beam".into()
+}
+
+fn default_elements() -> usize {
+    20
+}
+
+/// Either one ratio for all modes, or Rayleigh damping from two (mode, ratio) pairs.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingConfig {
+    /// One damping ratio ξ [-] for every mode.
+    #[serde(default)]
+    pub ratio: Option<f64>,
+    /// Rayleigh damping: the two modes (1-based) whose ratios are given.
+    #[serde(default)]
+    pub modes: Option<[usize; 2]>,
+    /// Rayleigh damping: ξ [-] of those two modes.
+    #[serde(default)]
+    pub ratios: Option<[f64; 2]>,
+}
+
+/// `dt = "auto"` or a number of seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeStep {
+    /// A fraction of the stability limit.
+    Auto,
+    /// A fixed step [s].
+    Fixed(f64),
+}
+
+impl<'de> Deserialize<'de> for TimeStep {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Number(f64),
+            Int(i64),
+            Text(String),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Number(v) => Ok(Self::Fixed(v)),
+            Raw::Int(v) => Ok(Self::Fixed(v as f64)),
+            Raw::Text(s) if s == "auto" => Ok(Self::Auto),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!(
+                "dt must be a number of seconds or \"auto\", not \"{s}\""
+            ))),
+        }
+    }
+}
+
+/// Solution method.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The seed paper's coupled modal/physical central difference.
+    Coupled,
+}
+
+impl Method {
+    /// The name used in configs and recordings.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Coupled => "coupled",
+        }
+    }
+}
+
+/// Time-stepping settings.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverConfig {
+    /// Solution method.
+    #[serde(default = "default_method")]
+    pub method: Method,
+    /// Time step [s] or `"auto"`.
+    #[serde(default = "default_dt")]
+    pub dt: TimeStep,
+    /// Free vibration after the last vehicle leaves the deck [s].
+    #[serde(default)]
+    pub tail: f64,
+    /// Record one step in N.
+    #[serde(default = "default_record_every")]
+    pub record_every: u64,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            method: default_method(),
+            dt: default_dt(),
+            tail: 0.0,
+            record_every: default_record_every(),
+        }
+    }
+}
+
+fn default_method() -> Method {
+    Method::Coupled
+}
+
+fn default_dt() -> TimeStep {
+    TimeStep::Auto
+}
+
+fn default_record_every() -> u64 {
+    1
+}
+
+/// Keys every vehicle takes, whatever its type.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleMotion {
+    /// Preset name or `custom`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Speed |v| [m/s].
+    #[serde(default)]
+    pub speed: Option<f64>,
+    /// The paper's speed parameter α = v T₁ / L (T₁ the bridge's fundamental
+    /// period, L the total length) instead of `speed`.
+    #[serde(default)]
+    pub alpha: Option<f64>,
+    /// `forward` (towards +x, default) or `backward`.
+    #[serde(default)]
+    pub direction: Direction,
+    /// Lateral position y of the path [m].
+    #[serde(default)]
+    pub lane: f64,
+    /// Distance [m] from the leading contact to the deck entry at t = 0 (default 0).
+    #[serde(default)]
+    pub start_gap: Option<f64>,
+    /// Position x [m] of the reference point at t = 0 (instead of `start_gap`).
+    #[serde(default)]
+    pub start_x: Option<f64>,
+}
+
+/// Direction of travel.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Direction {
+    /// Towards +x.
+    #[default]
+    Forward,
+    /// Towards −x.
+    Backward,
+}
+
+/// The motion keys, split off before the model keys are read.
+pub const MOTION_KEYS: [&str; 7] = [
+    "type",
+    "speed",
+    "alpha",
+    "direction",
+    "lane",
+    "start_gap",
+    "start_x",
+];
+
+/// `type = "moving-force"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MovingForceParams {
+    /// Load P [N] (or give `mass`).
+    #[serde(default)]
+    pub load: Option<f64>,
+    /// Mass [kg]; P = m g.
+    #[serde(default)]
+    pub mass: Option<f64>,
+}
+
+/// `type = "rigid-bar"` (Example 1, Table 1).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBarParams {
+    /// Mass M [kg].
+    pub mass: f64,
+    /// Pitch inertia I_θ [kg m²].
+    pub inertia: f64,
+    /// Front and rear spring stiffness [N/m].
+    pub k1: f64,
+    pub k2: f64,
+    /// Front and rear damping [N s/m].
+    #[serde(default)]
+    pub c1: f64,
+    #[serde(default)]
+    pub c2: f64,
+    /// Distances of spring 1 ahead of and spring 2 behind the centre of mass [m].
+    pub a1: f64,
+    pub a2: f64,
+}
+
+/// `type = "quarter-car"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuarterCarParams {
+    /// Sprung and unsprung mass [kg].
+    pub body_mass: f64,
+    pub axle_mass: f64,
+    /// Suspension stiffness [N/m] and damping [N s/m].
+    pub ks: f64,
+    #[serde(default)]
+    pub cs: f64,
+    /// Tyre stiffness [N/m] and damping [N s/m].
+    pub kt: f64,
+    #[serde(default)]
+    pub ct: f64,
+}
+
+/// One axle of a truck or half car.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxleParams {
+    /// Distance ahead of the body's centre of mass [m].
+    pub offset: f64,
+    /// Unsprung mass [kg].
+    pub mass: f64,
+    /// Suspension stiffness [N/m] and damping [N s/m].
+    pub ks: f64,
+    #[serde(default)]
+    pub cs: f64,
+    /// Tyre stiffness [N/m] and damping [N s/m].
+    pub kt: f64,
+    #[serde(default)]
+    pub ct: f64,
+}
+
+/// `type = "truck"` or `type = "half-car"` (a two-axle truck).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruckParams {
+    /// Body mass [kg] and pitch inertia [kg m²].
+    pub body_mass: f64,
+    pub pitch_inertia: f64,
+    /// Axles, front first.
+    pub axles: Vec<AxleParams>,
+}
+
+/// One contact of a custom vehicle.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomContact {
+    /// ℓ: vehicle displacement at the contact per dof.
+    pub ell: Vec<f64>,
+    /// Tyre stiffness [N/m] and damping [N s/m].
+    pub kt: f64,
+    #[serde(default)]
+    pub ct: f64,
+    /// Longitudinal offset ahead of the reference point [m].
+    #[serde(default)]
+    pub offset: f64,
+    /// Lateral offset [m].
+    #[serde(default)]
+    pub lateral: f64,
+}
+
+/// `type = "custom"`: user matrices.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomParams {
+    /// Dof names.
+    pub dofs: Vec<String>,
+    /// Which dofs are rotations (no gravity); default none.
+    #[serde(default)]
+    pub rotations: Vec<String>,
+    /// M_v, C_v, K_v as lists of rows.
+    pub mass: Vec<Vec<f64>>,
+    #[serde(default)]
+    pub damping: Option<Vec<Vec<f64>>>,
+    pub stiffness: Vec<Vec<f64>>,
+    /// Contacts.
+    pub contacts: Vec<CustomContact>,
+}

@@ -1,0 +1,189 @@
+//! Executing a scenario: steps the solver, tracks the summary figures on
+//! every step, and records decimated channels into an MCAP file. A run that
+//! fails or is interrupted part-way still closes a valid recording whose
+//! summary says why.
+
+mod recorder;
+
+use crate::config::{LoadedConfig, Scenario};
+use crate::record::proto::{RunSummary, Status};
+use crate::record::{McapSink, RecordError};
+use crate::solver::coupled::CoupledStepper;
+use crate::solver::probe::PeakTracker;
+use crate::solver::{SolverError, Stepper};
+use recorder::Recorder;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use thiserror::Error;
+
+/// Why a run did not complete.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The recording could not be written.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// The solver failed; the recording at `path` holds the steps up to the
+    /// failure and a summary with the reason.
+    #[error("{source}; the partial run is recorded in {}", path.display())]
+    Solver {
+        /// The failure.
+        source: SolverError,
+        /// The (valid) recording.
+        path: PathBuf,
+    },
+    /// Interrupted from outside (Ctrl-C); the recording is valid and says so.
+    #[error("interrupted at t = {time:.6} s; the partial run is recorded in {}", path.display())]
+    Interrupted {
+        /// Simulated time reached [s].
+        time: f64,
+        /// The (valid) recording.
+        path: PathBuf,
+    },
+}
+
+/// How to run.
+pub struct RunOptions<'a> {
+    /// Output recording.
+    pub output: &'a Path,
+    /// Show a progress bar (only drawn on a terminal).
+    pub progress: bool,
+    /// Set to stop the run early (e.g. by a Ctrl-C handler).
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+/// What a completed run reports.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    /// The summary written to `/run/summary`.
+    pub summary: RunSummary,
+    /// Wall time of the stepping loop (never recorded: recordings are deterministic).
+    pub wall_time: Duration,
+}
+
+/// How often (in steps) the loop checks the divergence flag and the interrupt.
+const CHECK_EVERY: u64 = 256;
+
+/// Runs `scenario` and records it to `opts.output`.
+pub fn execute(
+    scenario: &Scenario,
+    loaded: &LoadedConfig,
+    opts: &RunOptions,
+) -> Result<RunOutcome, RunError> {
+    let mut sink = McapSink::create(opts.output)?;
+    let mut recorder = Recorder::new(&mut sink, scenario)?;
+    recorder.write_header(&mut sink, scenario, loaded)?;
+
+    let mut stepper: Box<dyn Stepper> = match scenario.method {
+        crate::config::schema::Method::Coupled => {
+            match CoupledStepper::new(&scenario.model.problem, scenario.dt) {
+                Ok(s) => Box::new(s),
+                Err(e) => {
+                    return fail(sink, &mut recorder, scenario, PeakTracker::default(), 0, e, opts)
+                }
+            }
+        }
+    };
+    let probe = &scenario.model.probe;
+    let mut peaks = PeakTracker::default();
+    let mut extremes = recorder::Extremes::default();
+    let bar = opts.progress.then(|| progress_bar(scenario.steps + 1));
+    let started = Instant::now();
+    let every = scenario.record_every.max(1);
+    for k in 0..=scenario.steps {
+        if let Err(e) = stepper.advance() {
+            return fail(sink, &mut recorder, scenario, peaks, k, e, opts);
+        }
+        let snap = stepper.snapshot();
+        let (w, w_dot, w_ddot) = probe.dynamic(snap);
+        let w_static = probe.static_deflection(snap);
+        peaks.update(snap.time, w, w_static);
+        extremes.update(w_ddot, &snap.contact_force);
+        let record = k % every == 0 || k == scenario.steps;
+        if record || k % CHECK_EVERY == 0 {
+            if !snap.is_sane() {
+                let e = SolverError::Diverged {
+                    step: k,
+                    time: snap.time,
+                };
+                return fail(sink, &mut recorder, scenario, peaks, k, e, opts);
+            }
+            if let Some(flag) = &opts.interrupt {
+                if flag.load(Ordering::Relaxed) {
+                    let time = snap.time;
+                    let summary = recorder::summary(
+                        scenario,
+                        &peaks,
+                        &extremes,
+                        k,
+                        Status::Interrupted,
+                        "interrupted by the user (Ctrl-C)".into(),
+                    );
+                    recorder.write_summary(&mut sink, &summary, time)?;
+                    sink.finish()?;
+                    return Err(RunError::Interrupted {
+                        time,
+                        path: opts.output.to_path_buf(),
+                    });
+                }
+            }
+            if let Some(bar) = &bar {
+                bar.set_position(k);
+            }
+        }
+        if record {
+            recorder.write_step(&mut sink, scenario, snap, (w, w_dot, w_ddot, w_static))?;
+        }
+    }
+    let wall_time = started.elapsed();
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let summary = recorder::summary(
+        scenario,
+        &peaks,
+        &extremes,
+        scenario.steps,
+        Status::Completed,
+        String::new(),
+    );
+    recorder.write_summary(&mut sink, &summary, scenario.steps as f64 * scenario.dt)?;
+    sink.finish()?;
+    Ok(RunOutcome { summary, wall_time })
+}
+
+fn fail(
+    mut sink: McapSink,
+    recorder: &mut Recorder,
+    scenario: &Scenario,
+    peaks: PeakTracker,
+    step: u64,
+    source: SolverError,
+    opts: &RunOptions,
+) -> Result<RunOutcome, RunError> {
+    let summary = recorder::summary(
+        scenario,
+        &peaks,
+        &recorder::Extremes::default(),
+        step,
+        Status::Failed,
+        source.to_string(),
+    );
+    recorder.write_summary(&mut sink, &summary, step as f64 * scenario.dt)?;
+    sink.finish()?;
+    Err(RunError::Solver {
+        source,
+        path: opts.output.to_path_buf(),
+    })
+}
+
+fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps ({eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
