@@ -187,3 +187,47 @@ fn progress_bar(len: u64) -> indicatif::ProgressBar {
     }
     bar
 }
+
+/// The probe's deflection history of a run, every step, without recording:
+/// what tests, benchmarks and parameter studies need.
+#[derive(Clone, Debug, Default)]
+pub struct MidspanHistory {
+    /// Time of each step [s].
+    pub time: Vec<f64>,
+    /// Dynamic deflection at the probe [m, up positive].
+    pub displacement: Vec<f64>,
+    /// Quasi-static deflection at the probe [m].
+    pub static_displacement: Vec<f64>,
+    /// Peaks over the run.
+    pub peaks: PeakTracker,
+}
+
+/// Steps `scenario` with its method and collects the probe history.
+pub fn midspan_history(scenario: &Scenario) -> Result<MidspanHistory, SolverError> {
+    let mut stepper = CoupledStepper::new(&scenario.model.problem, scenario.dt)?;
+    let probe = &scenario.model.probe;
+    let n = scenario.steps as usize + 1;
+    let mut h = MidspanHistory {
+        time: Vec::with_capacity(n),
+        displacement: Vec::with_capacity(n),
+        static_displacement: Vec::with_capacity(n),
+        peaks: PeakTracker::default(),
+    };
+    for k in 0..=scenario.steps {
+        stepper.advance()?;
+        let snap = Stepper::snapshot(&stepper);
+        if k % CHECK_EVERY == 0 && !snap.is_sane() {
+            return Err(SolverError::Diverged {
+                step: k,
+                time: snap.time,
+            });
+        }
+        let (w, _, _) = probe.dynamic(snap);
+        let ws = probe.static_deflection(snap);
+        h.peaks.update(snap.time, w, ws);
+        h.time.push(snap.time);
+        h.displacement.push(w);
+        h.static_displacement.push(ws);
+    }
+    Ok(h)
+}
