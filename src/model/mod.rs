@@ -2,6 +2,7 @@
 //! Nothing here does I/O.
 
 pub mod beam;
+pub mod modal;
 pub mod roughness;
 
 /// Most element dofs that can contribute to the deck's vertical displacement at
