@@ -4,6 +4,7 @@
 pub mod beam;
 pub mod modal;
 pub mod roughness;
+pub mod vehicle;
 
 /// Most element dofs that can contribute to the deck's vertical displacement at
 /// one point (a 16-dof conforming plate needs 16; a beam 4).
@@ -51,5 +52,25 @@ impl ShapeSample {
         self.n[self.len] = n;
         self.dn_dx[self.len] = dn_dx;
         self.len += 1;
+    }
+}
+
+/// A bridge deck seen by the contacts: where a point (x, y) lies and how the
+/// free dofs interpolate the vertical displacement there. Beams ignore y.
+pub trait Deck {
+    /// Fills `out` for the point (x [m] along the bridge, y [m] across it) and
+    /// returns true when the point is on the deck; off the deck `out.len = 0`.
+    /// Called every time step: must not allocate.
+    fn shape_at_into(&self, x: f64, y: f64, out: &mut ShapeSample) -> bool;
+    /// Extent of the deck along x [m]: (start, end).
+    fn x_range(&self) -> (f64, f64);
+}
+
+impl Deck for beam::BeamModel {
+    fn shape_at_into(&self, x: f64, _y: f64, out: &mut ShapeSample) -> bool {
+        beam::BeamModel::shape_at_into(self, x, out)
+    }
+    fn x_range(&self) -> (f64, f64) {
+        (0.0, self.length())
     }
 }
