@@ -1,0 +1,844 @@
+//! Deck roughness r(x): spectra, the random-phase cosine series and its sampled
+//! profile (FORMULATION.md, "Roughness (eq. 1–2)").
+//!
+//! Three layers, each built from the one before:
+//!
+//! - [`RoughnessSpec`]: what a user writes in TOML — no roughness, the seed's
+//!   spectrum `S_r(n) = A_r (n/n0)^-2` (eq. 1), or an ISO 8608 class — plus the
+//!   seed and the wavenumber band. [`RoughnessSpec::psd`] is the one-sided
+//!   S(n) [m³].
+//! - [`RoughnessSeries`]: the harmonics of eq. 2 with corrected amplitudes,
+//!   `r(x) = Σ a_k cos(2π n_k x − φ_k)`, `n_k = k / L_c`,
+//!   `a_k = sqrt(2 S(n_k) Δn)`, `Δn = 1 / L_c`; evaluable by direct summation
+//!   (the reference the sampled profile is tested against).
+//! - [`RoughnessProfile`]: r and r' = dr/dx sampled on a uniform grid by two
+//!   inverse FFTs (the paper's "FFT algorithm"), evaluated at any x in O(1) by
+//!   cubic Hermite interpolation. This is what the stepping loop calls.
+//!
+//! `x` is always the absolute coordinate along the bridge [m] (from its left
+//! support; the approach has x < 0), so a harmonic's phase does not depend on
+//! where the sampled range starts.
+//!
+//! Not here: how a vehicle's wheels read the profile (the contact code does
+//! that, with `ṙ_i = v_i r'(x_i)`, eq. 8, 10), nor any I/O.
+
+use std::f64::consts::PI;
+
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rustfft::num_complex::Complex;
+use rustfft::FftPlanner;
+use serde::{Deserialize, Serialize};
+
+/// The seed's discontinuity frequency n0 = 1/(2π) [cycle/m] (eq. 1).
+pub const SEED_N0: f64 = 1.0 / (2.0 * PI);
+
+/// ISO 8608's reference spatial frequency n0 = 0.1 [cycle/m].
+pub const ISO_N0: f64 = 0.1;
+
+/// Default seed of the phase generator.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Default lower band edge n_min = 0.01 [cycle/m] (wavelength 100 m).
+///
+/// Why: ISO 8608 tabulates its spectra from 0.011 cycle/m, and wavelengths
+/// longer than 100 m exceed the spans of the bridges this crate models: they
+/// tilt the whole vehicle quasi-statically and excite nothing, but an n^-2
+/// spectrum puts most of the variance there. For short lab beams, raise it
+/// (e.g. to 1/(2 L)).
+pub const DEFAULT_N_MIN: f64 = 0.01;
+
+/// Default upper band edge n_max = 10 [cycle/m] (wavelength 0.1 m).
+///
+/// Why: a tyre's contact patch (0.1–0.3 m long) filters out shorter
+/// wavelengths, and ISO 8608 stops at 2.83 cycle/m; beyond 10 cycle/m the
+/// profile would only cost grid points (the grid spacing is 1/(16 n_max)).
+pub const DEFAULT_N_MAX: f64 = 10.0;
+
+/// Grid points per shortest wavelength: dx ≤ 1/(POINTS_PER_WAVELENGTH · n_max).
+///
+/// Why 16: the cubic Hermite error for a harmonic of wavenumber ω = 2πn is at
+/// most a (ω dx)⁴/384 (value) and a ω (ω dx)³ √3/216 (slope). At ω dx = 2π/16
+/// that is 6e-5 of the shortest harmonic's amplitude; for an n^-2 spectrum over
+/// the default band the rms value error is ≈ 2e-7 of the profile's rms (the
+/// short waves carry almost no amplitude). 8 points would give ≈ 3e-6.
+pub const POINTS_PER_WAVELENGTH: f64 = 16.0;
+
+/// Most grid samples a profile may hold (2^22, i.e. 64 MiB of samples).
+pub const MAX_SAMPLES: usize = 1 << 22;
+
+/// Errors from validating a [`RoughnessSpec`] or generating a profile.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RoughnessError {
+    /// One field has a non-physical value.
+    #[error("roughness.{field} = {value}: {reason}")]
+    InvalidField {
+        /// The TOML key (`a_r`, `n_min`, `n_max`).
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// The band is empty or reversed.
+    #[error("roughness.n_min = {n_min} must be below roughness.n_max = {n_max} [cycle/m]")]
+    InvalidBand {
+        /// Lower band edge [cycle/m].
+        n_min: f64,
+        /// Upper band edge [cycle/m].
+        n_max: f64,
+    },
+    /// The range passed to the generator is not a finite, ordered interval.
+    #[error(
+        "roughness range x = [{x_start}, {x_end}] m with min_length {min_length} m is not a \
+         finite, non-empty interval"
+    )]
+    InvalidRange {
+        /// Start of the sampled range [m].
+        x_start: f64,
+        /// End of the sampled range [m].
+        x_end: f64,
+        /// The caller's minimum period [m].
+        min_length: f64,
+    },
+    /// No harmonic k / L_c falls inside the band.
+    #[error(
+        "no harmonic k/L_c (L_c = {period} m) lies in roughness band [{n_min}, {n_max}] \
+         cycle/m; widen the band"
+    )]
+    NoHarmonics {
+        /// Period L_c [m].
+        period: f64,
+        /// Lower band edge [cycle/m].
+        n_min: f64,
+        /// Upper band edge [cycle/m].
+        n_max: f64,
+    },
+    /// The grid would exceed [`MAX_SAMPLES`].
+    #[error(
+        "roughness grid needs {needed} samples (period {period} m, n_max = {n_max} cycle/m), \
+         more than {max}; lower roughness.n_max"
+    )]
+    TooManySamples {
+        /// Samples that would be needed (before rounding to a power of two).
+        needed: f64,
+        /// The cap, [`MAX_SAMPLES`].
+        max: usize,
+        /// Period L_c [m].
+        period: f64,
+        /// Upper band edge [cycle/m].
+        n_max: f64,
+    },
+}
+
+/// ISO 8608 road classes A–H: `Gd(n) = Gd(n0) (n / n0)^-2`, n0 = 0.1 cycle/m,
+/// waviness 2; class A's geometric-mean Gd(n0) is 16·10⁻⁶ m³, each further
+/// class ×4.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum IsoClass {
+    /// Gd(n0) = 16·10⁻⁶ m³ (very good).
+    #[serde(alias = "a")]
+    A,
+    /// Gd(n0) = 64·10⁻⁶ m³ (good).
+    #[serde(alias = "b")]
+    B,
+    /// Gd(n0) = 256·10⁻⁶ m³ (average).
+    #[serde(alias = "c")]
+    C,
+    /// Gd(n0) = 1024·10⁻⁶ m³ (poor).
+    #[serde(alias = "d")]
+    D,
+    /// Gd(n0) = 4096·10⁻⁶ m³ (very poor).
+    #[serde(alias = "e")]
+    E,
+    /// Gd(n0) = 16384·10⁻⁶ m³.
+    #[serde(alias = "f")]
+    F,
+    /// Gd(n0) = 65536·10⁻⁶ m³.
+    #[serde(alias = "g")]
+    G,
+    /// Gd(n0) = 262144·10⁻⁶ m³.
+    #[serde(alias = "h")]
+    H,
+}
+
+impl IsoClass {
+    /// All classes, best first.
+    pub const ALL: [IsoClass; 8] = [
+        IsoClass::A,
+        IsoClass::B,
+        IsoClass::C,
+        IsoClass::D,
+        IsoClass::E,
+        IsoClass::F,
+        IsoClass::G,
+        IsoClass::H,
+    ];
+
+    /// The class's geometric-mean Gd(n0) at n0 = [`ISO_N0`] [m³].
+    pub fn gd_n0(self) -> f64 {
+        16e-6 * 4f64.powi(self as i32)
+    }
+
+    /// The seed's A_r giving the same spectrum: Gd(0.1) = A_r (0.1 · 2π)^-2, so
+    /// A_r = Gd(0.1) (0.2π)² [m³].
+    pub fn equivalent_a_r(self) -> f64 {
+        self.gd_n0() * (ISO_N0 / SEED_N0).powi(2)
+    }
+}
+
+fn default_seed() -> u64 {
+    DEFAULT_SEED
+}
+fn default_n_min() -> f64 {
+    DEFAULT_N_MIN
+}
+fn default_n_max() -> f64 {
+    DEFAULT_N_MAX
+}
+
+/// The deck roughness a user asks for (TOML table, tagged by `kind`):
+///
+/// ```toml
+/// kind = "iso"      # or "psd" with a_r = 1e-6, or "none"
+/// class = "B"
+/// seed = 7          # optional, default 1
+/// n_min = 0.05      # optional [cycle/m], default 0.01
+/// n_max = 5.0       # optional [cycle/m], default 10
+/// ```
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RoughnessSpec {
+    /// A perfectly smooth deck: r ≡ 0.
+    #[default]
+    None,
+    /// The seed's spectrum `S_r(n) = A_r (n / n0)^-2`, n0 = 1/(2π) cycle/m (eq. 1).
+    Psd {
+        /// Roughness coefficient A_r [m²/(cycle/m)] = [m³], ≥ 0.
+        a_r: f64,
+        /// Seed of the phase generator.
+        #[serde(default = "default_seed")]
+        seed: u64,
+        /// Lower band edge n_min [cycle/m], > 0 (see [`DEFAULT_N_MIN`]).
+        #[serde(default = "default_n_min")]
+        n_min: f64,
+        /// Upper band edge n_max [cycle/m], > n_min (see [`DEFAULT_N_MAX`]).
+        #[serde(default = "default_n_max")]
+        n_max: f64,
+    },
+    /// An ISO 8608 class: `Gd(n) = Gd(n0) (n / 0.1)^-2`.
+    Iso {
+        /// The road class A–H.
+        class: IsoClass,
+        /// Seed of the phase generator.
+        #[serde(default = "default_seed")]
+        seed: u64,
+        /// Lower band edge n_min [cycle/m], > 0 (see [`DEFAULT_N_MIN`]).
+        #[serde(default = "default_n_min")]
+        n_min: f64,
+        /// Upper band edge n_max [cycle/m], > n_min (see [`DEFAULT_N_MAX`]).
+        #[serde(default = "default_n_max")]
+        n_max: f64,
+    },
+}
+
+impl RoughnessSpec {
+    /// The one-sided model spectrum S(n) [m³] at spatial frequency n [cycle/m]
+    /// (eq. 1, or ISO 8608's Gd), not band-limited: the generator uses it only
+    /// on [n_min, n_max]. Returns 0 for `None` and for n ≤ 0 or NaN (a one-sided
+    /// spectrum has no negative frequencies; n^-2 has no value at 0).
+    pub fn psd(&self, n: f64) -> f64 {
+        // `!(n > 0)` also catches NaN.
+        if !(n > 0.0) {
+            return 0.0;
+        }
+        match *self {
+            RoughnessSpec::None => 0.0,
+            RoughnessSpec::Psd { a_r, .. } => a_r * (n / SEED_N0).powi(-2),
+            RoughnessSpec::Iso { class, .. } => class.gd_n0() * (n / ISO_N0).powi(-2),
+        }
+    }
+
+    /// The band (n_min, n_max) [cycle/m], or `None` for a smooth deck.
+    pub fn band(&self) -> Option<(f64, f64)> {
+        match *self {
+            RoughnessSpec::None => None,
+            RoughnessSpec::Psd { n_min, n_max, .. } | RoughnessSpec::Iso { n_min, n_max, .. } => {
+                Some((n_min, n_max))
+            }
+        }
+    }
+
+    /// The phase generator's seed (`None` has none).
+    pub fn seed(&self) -> Option<u64> {
+        match *self {
+            RoughnessSpec::None => None,
+            RoughnessSpec::Psd { seed, .. } | RoughnessSpec::Iso { seed, .. } => Some(seed),
+        }
+    }
+
+    /// Checks that every field is physical: A_r finite and ≥ 0, n_min finite and
+    /// > 0, n_max finite and > n_min. Names the first offending field.
+    pub fn validate(&self) -> Result<(), RoughnessError> {
+        if let RoughnessSpec::Psd { a_r, .. } = *self {
+            if !(a_r.is_finite() && a_r >= 0.0) {
+                return Err(RoughnessError::InvalidField {
+                    field: "a_r",
+                    value: a_r,
+                    reason: "must be finite and non-negative [m^3]",
+                });
+            }
+        }
+        if let Some((n_min, n_max)) = self.band() {
+            if !(n_min.is_finite() && n_min > 0.0) {
+                return Err(RoughnessError::InvalidField {
+                    field: "n_min",
+                    value: n_min,
+                    reason: "must be finite and positive [cycle/m] (S ~ n^-2 diverges at 0)",
+                });
+            }
+            if !n_max.is_finite() {
+                return Err(RoughnessError::InvalidField {
+                    field: "n_max",
+                    value: n_max,
+                    reason: "must be finite [cycle/m]",
+                });
+            }
+            if n_min >= n_max {
+                return Err(RoughnessError::InvalidBand { n_min, n_max });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One harmonic of eq. 2: `a cos(2π n x − φ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Harmonic {
+    /// Spatial frequency n_k = k / L_c [cycle/m].
+    pub n: f64,
+    /// One-sided amplitude a_k = sqrt(2 S(n_k) Δn) [m].
+    pub amplitude: f64,
+    /// Phase φ_k ∈ [0, 2π) [rad].
+    pub phase: f64,
+}
+
+/// The random-phase cosine series of eq. 2 with amplitudes that return S:
+/// `r(x) = Σ_k a_k cos(2π n_k x − φ_k)` over the harmonics n_k = k / L_c in
+/// [n_min, n_max].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughnessSeries {
+    harmonics: Vec<Harmonic>,
+    k_first: usize,
+    period: f64,
+    n_max: f64,
+    x_start: f64,
+    x_end: f64,
+}
+
+impl RoughnessSeries {
+    /// Builds the harmonics for the travel range [x_start, x_end] [m] with period
+    /// `L_c = max(min_length, x_end − x_start)` [m] (callers pass
+    /// min_length = 2 × bridge length, the paper's L_c).
+    ///
+    /// Amplitudes: `a_k = sqrt(2 S(n_k) Δn)`, Δn = 1/L_c, so that each harmonic's
+    /// variance a_k²/2 is S(n_k) Δn and the profile's one-sided PSD is S.
+    /// Eq. 2 as printed, `sqrt(4 A_r (2πk/(L_c n0))^-2 · 2π/L_c)`, equals
+    /// `sqrt(2 S(n_k) Δn / π)`: it mixes rad/m and cycle/m and returns S/π.
+    ///
+    /// Phases: φ_k = 2π u_k, u_k = (next_u64 >> 11) · 2^-53 from
+    /// `ChaCha8Rng::seed_from_u64(seed)`, drawn for k = 1, 2, … in order (also
+    /// below n_min), so a narrower band keeps the phases of the harmonics it
+    /// keeps. Only `rand_chacha`'s stream is used (no `rand` distribution), so a
+    /// seed gives the same profile on every machine and `rand` version.
+    ///
+    /// For `None` the series is empty.
+    pub fn new(
+        spec: &RoughnessSpec,
+        x_start: f64,
+        x_end: f64,
+        min_length: f64,
+    ) -> Result<Self, RoughnessError> {
+        spec.validate()?;
+        let range_err = RoughnessError::InvalidRange {
+            x_start,
+            x_end,
+            min_length,
+        };
+        if !(x_start.is_finite() && x_end.is_finite() && min_length.is_finite()) {
+            return Err(range_err);
+        }
+        if !(x_end >= x_start && min_length >= 0.0) {
+            return Err(range_err);
+        }
+        let period = min_length.max(x_end - x_start);
+        if !(period > 0.0) {
+            return Err(range_err);
+        }
+        let (Some((n_min, n_max)), Some(seed)) = (spec.band(), spec.seed()) else {
+            return Ok(Self {
+                harmonics: Vec::new(),
+                k_first: 0,
+                period,
+                n_max: 0.0,
+                x_start,
+                x_end,
+            });
+        };
+        let needed = (POINTS_PER_WAVELENGTH * n_max * period).ceil();
+        if needed > MAX_SAMPLES as f64 {
+            return Err(RoughnessError::TooManySamples {
+                needed,
+                max: MAX_SAMPLES,
+                period,
+                n_max,
+            });
+        }
+        // n_k = k / L_c ∈ [n_min, n_max], k ≥ 1. Both bounds fit in usize:
+        // n_max L_c < MAX_SAMPLES / 16 here.
+        let k_first = ((n_min * period).ceil() as usize).max(1);
+        let k_last = (n_max * period).floor() as usize;
+        if k_last < k_first {
+            return Err(RoughnessError::NoHarmonics {
+                period,
+                n_min,
+                n_max,
+            });
+        }
+        let dn = 1.0 / period;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut harmonics = Vec::with_capacity(k_last - k_first + 1);
+        for k in 1..=k_last {
+            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            if k < k_first {
+                continue;
+            }
+            let n = k as f64 * dn;
+            harmonics.push(Harmonic {
+                n,
+                amplitude: (2.0 * spec.psd(n) * dn).sqrt(),
+                phase: 2.0 * PI * u,
+            });
+        }
+        Ok(Self {
+            harmonics,
+            k_first,
+            period,
+            n_max,
+            x_start,
+            x_end,
+        })
+    }
+
+    /// The harmonics, in increasing n.
+    pub fn harmonics(&self) -> &[Harmonic] {
+        &self.harmonics
+    }
+
+    /// Index k of the first harmonic (n = k / L_c); 0 when there are none.
+    pub fn k_first(&self) -> usize {
+        self.k_first
+    }
+
+    /// Period L_c [m].
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// Variance of r over one period, Σ a_k²/2 [m²].
+    pub fn variance(&self) -> f64 {
+        self.harmonics
+            .iter()
+            .map(|h| 0.5 * h.amplitude * h.amplitude)
+            .sum()
+    }
+
+    /// (r [m], dr/dx [-]) at x [m] by direct summation of the series, O(harmonics):
+    /// the reference for [`RoughnessProfile::eval`], not for the stepping loop.
+    pub fn eval_direct(&self, x: f64) -> (f64, f64) {
+        let mut r = 0.0;
+        let mut dr = 0.0;
+        for h in &self.harmonics {
+            // Reduce n x to [0, 1) cycles first so large x loses no phase accuracy.
+            let theta = 2.0 * PI * (h.n * x).rem_euclid(1.0) - h.phase;
+            let (s, c) = theta.sin_cos();
+            r += h.amplitude * c;
+            dr -= h.amplitude * 2.0 * PI * h.n * s;
+        }
+        (r, dr)
+    }
+}
+
+/// r and r' at one grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RoughnessSample {
+    /// Roughness r [m] (positive up, added to the deck displacement, eq. 8).
+    pub r: f64,
+    /// Slope dr/dx [-].
+    pub dr_dx: f64,
+}
+
+/// A roughness profile sampled on a uniform grid x_j = x_start + j dx over one
+/// period L_c (which covers the whole travel range [x_start, x_end]), evaluated
+/// anywhere by cubic Hermite interpolation of (r, r') at the two neighbouring
+/// samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughnessProfile {
+    samples: Vec<RoughnessSample>,
+    mask: usize,
+    x_start: f64,
+    x_end: f64,
+    dx: f64,
+    inv_dx: f64,
+    r_start: f64,
+    r_end: f64,
+}
+
+impl RoughnessProfile {
+    /// The smooth deck: `eval` returns exactly (0, 0) everywhere; no samples.
+    pub fn flat() -> Self {
+        Self {
+            samples: Vec::new(),
+            mask: 0,
+            x_start: 0.0,
+            x_end: 0.0,
+            dx: 0.0,
+            inv_dx: 0.0,
+            r_start: 0.0,
+            r_end: 0.0,
+        }
+    }
+
+    /// Generates the profile of `spec` over the travel range [x_start, x_end]
+    /// [m] (approach, deck and exit) with period `L_c = max(min_length,
+    /// x_end − x_start)` (callers pass min_length = 2 × bridge length). See
+    /// [`RoughnessSeries::new`] for amplitudes and phases, and
+    /// [`RoughnessProfile::from_series`] for the grid. `None` gives [`flat`].
+    ///
+    /// [`flat`]: RoughnessProfile::flat
+    pub fn generate(
+        spec: &RoughnessSpec,
+        x_start: f64,
+        x_end: f64,
+        min_length: f64,
+    ) -> Result<Self, RoughnessError> {
+        let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
+        Ok(Self::from_series(&series))
+    }
+
+    /// Samples a series over one period: N = the power of two ≥ 16 n_max L_c
+    /// (so dx ≤ 1/(16 n_max), see [`POINTS_PER_WAVELENGTH`]), and r, r' on the
+    /// grid each by one inverse FFT of length N:
+    /// `r_j = Re Σ_k a_k e^{iθ_k} e^{2πi kj/N}`,
+    /// `r'_j = Re Σ_k i 2π n_k a_k e^{iθ_k} e^{2πi kj/N}`,
+    /// θ_k = 2π n_k x_start − φ_k. An empty series gives [`RoughnessProfile::flat`].
+    pub fn from_series(series: &RoughnessSeries) -> Self {
+        let Some(last) = series.harmonics.last() else {
+            return Self::flat();
+        };
+        let period = series.period;
+        let k_last = series.k_first + series.harmonics.len() - 1;
+        // `RoughnessSeries::new` capped 16 n_max L_c at MAX_SAMPLES; 2 k_last + 2
+        // keeps every harmonic strictly below Nyquist whatever n_max is.
+        let needed = ((POINTS_PER_WAVELENGTH * series.n_max.max(last.n) * period).ceil() as usize)
+            .max(2 * k_last + 2)
+            .max(16);
+        let len = needed.next_power_of_two();
+        let dx = period / len as f64;
+
+        let mut buf = vec![Complex::new(0.0, 0.0); len];
+        let fft = FftPlanner::<f64>::new().plan_fft_inverse(len);
+        let phasors = |buf: &mut [Complex<f64>], derivative: bool| {
+            buf.fill(Complex::new(0.0, 0.0));
+            for (i, h) in series.harmonics.iter().enumerate() {
+                let theta = 2.0 * PI * (h.n * series.x_start).rem_euclid(1.0) - h.phase;
+                let c = Complex::from_polar(h.amplitude, theta);
+                buf[series.k_first + i] = if derivative {
+                    c * Complex::new(0.0, 2.0 * PI * h.n)
+                } else {
+                    c
+                };
+            }
+        };
+        let mut samples = vec![RoughnessSample::default(); len];
+        phasors(&mut buf, false);
+        fft.process(&mut buf);
+        for (s, z) in samples.iter_mut().zip(&buf) {
+            s.r = z.re;
+        }
+        phasors(&mut buf, true);
+        fft.process(&mut buf);
+        for (s, z) in samples.iter_mut().zip(&buf) {
+            s.dr_dx = z.re;
+        }
+
+        let mut profile = Self {
+            samples,
+            mask: len - 1,
+            x_start: series.x_start,
+            x_end: series.x_end,
+            dx,
+            inv_dx: 1.0 / dx,
+            r_start: 0.0,
+            r_end: 0.0,
+        };
+        profile.r_start = profile.interpolate(series.x_start).0;
+        profile.r_end = profile.interpolate(series.x_end).0;
+        profile
+    }
+
+    /// (r [m], dr/dx [-]) at x [m], O(1), no allocation.
+    ///
+    /// Inside [x_start, x_end]: cubic Hermite interpolation of (r, r') at the
+    /// two neighbouring samples (C¹; r' is the cubic's own derivative, so it is
+    /// consistent with r). Outside: (r(x_start), 0) before and (r(x_end), 0)
+    /// after — the road continues level. Callers should pass the whole travel
+    /// range so this never happens. NaN x gives NaN.
+    #[inline]
+    pub fn eval(&self, x: f64) -> (f64, f64) {
+        if self.samples.is_empty() {
+            return (0.0, 0.0);
+        }
+        if x < self.x_start {
+            return (self.r_start, 0.0);
+        }
+        if x > self.x_end {
+            return (self.r_end, 0.0);
+        }
+        self.interpolate(x)
+    }
+
+    /// Cubic Hermite interpolation on the periodic grid, x ≥ x_start.
+    #[inline]
+    fn interpolate(&self, x: f64) -> (f64, f64) {
+        let s = (x - self.x_start) * self.inv_dx;
+        let cell = s.floor();
+        let t = s - cell;
+        // The grid is one period long, so wrapping the index is exact; x_end
+        // may fall on (or a rounding step beyond) the point j = N ≡ 0.
+        let i0 = (cell as usize) & self.mask;
+        let i1 = (i0 + 1) & self.mask;
+        let (a, b) = (self.samples[i0], self.samples[i1]);
+        let (p0, p1) = (a.r, b.r);
+        let (m0, m1) = (a.dr_dx * self.dx, b.dr_dx * self.dx);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let r = (2.0 * t3 - 3.0 * t2 + 1.0) * p0
+            + (t3 - 2.0 * t2 + t) * m0
+            + (-2.0 * t3 + 3.0 * t2) * p1
+            + (t3 - t2) * m1;
+        let dr = ((6.0 * t2 - 6.0 * t) * (p0 - p1)
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (3.0 * t2 - 2.0 * t) * m1)
+            * self.inv_dx;
+        (r, dr)
+    }
+
+    /// The grid samples over one period, x_j = x_start + j dx, j = 0 … N−1
+    /// (empty for [`RoughnessProfile::flat`]).
+    pub fn samples(&self) -> &[RoughnessSample] {
+        &self.samples
+    }
+
+    /// Grid spacing dx [m] (0 for a flat profile).
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+
+    /// First grid point x_0 = start of the travel range [m].
+    pub fn x_start(&self) -> f64 {
+        self.x_start
+    }
+
+    /// End of the travel range [m]; beyond it `eval` holds r(x_end).
+    pub fn x_end(&self) -> f64 {
+        self.x_end
+    }
+
+    /// Whether this is the smooth deck (r ≡ 0).
+    pub fn is_flat(&self) -> bool {
+        self.samples.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn psd_spec(a_r: f64) -> RoughnessSpec {
+        RoughnessSpec::Psd {
+            a_r,
+            seed: 3,
+            n_min: DEFAULT_N_MIN,
+            n_max: DEFAULT_N_MAX,
+        }
+    }
+
+    #[test]
+    fn toml_kinds_and_defaults() {
+        let s: RoughnessSpec = toml::from_str("kind = \"iso\"\nclass = \"B\"").unwrap();
+        assert_eq!(
+            s,
+            RoughnessSpec::Iso {
+                class: IsoClass::B,
+                seed: 1,
+                n_min: 0.01,
+                n_max: 10.0
+            }
+        );
+        // Integer TOML values are accepted for the float fields.
+        let s: RoughnessSpec =
+            toml::from_str("kind = \"psd\"\na_r = 1e-6\nseed = 9\nn_min = 0.05\nn_max = 4")
+                .unwrap();
+        assert_eq!(
+            s,
+            RoughnessSpec::Psd {
+                a_r: 1e-6,
+                seed: 9,
+                n_min: 0.05,
+                n_max: 4.0
+            }
+        );
+        let s: RoughnessSpec = toml::from_str("kind = \"none\"").unwrap();
+        assert_eq!(s, RoughnessSpec::None);
+        let s: RoughnessSpec = toml::from_str("kind = \"iso\"\nclass = \"c\"").unwrap();
+        assert_eq!(s.psd(ISO_N0), 256e-6);
+    }
+
+    #[test]
+    fn toml_rejects_unknown_and_missing_keys() {
+        let unknown = toml::from_str::<RoughnessSpec>("kind = \"psd\"\na_r = 1e-6\nar = 1e-6");
+        assert!(unknown.is_err(), "unknown key accepted");
+        let missing = toml::from_str::<RoughnessSpec>("kind = \"psd\"");
+        assert!(missing.is_err(), "missing a_r accepted");
+        let bad_class = toml::from_str::<RoughnessSpec>("kind = \"iso\"\nclass = \"Z\"");
+        assert!(bad_class.is_err());
+        let bad_kind = toml::from_str::<RoughnessSpec>("kind = \"sine\"");
+        assert!(bad_kind.is_err());
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let field_of = |s: RoughnessSpec| match s.validate() {
+            Err(RoughnessError::InvalidField { field, .. }) => field,
+            Err(RoughnessError::InvalidBand { .. }) => "band",
+            other => panic!("unexpected {other:?}"),
+        };
+        assert_eq!(field_of(psd_spec(-1e-6)), "a_r");
+        assert_eq!(field_of(psd_spec(f64::NAN)), "a_r");
+        let band = |n_min, n_max| RoughnessSpec::Iso {
+            class: IsoClass::A,
+            seed: 1,
+            n_min,
+            n_max,
+        };
+        assert_eq!(field_of(band(0.0, 1.0)), "n_min");
+        assert_eq!(field_of(band(f64::NAN, 1.0)), "n_min");
+        assert_eq!(field_of(band(0.1, f64::INFINITY)), "n_max");
+        assert_eq!(field_of(band(0.1, f64::NAN)), "n_max");
+        assert_eq!(field_of(band(1.0, 1.0)), "band");
+        assert_eq!(field_of(band(2.0, 1.0)), "band");
+        assert!(psd_spec(0.0).validate().is_ok());
+        assert!(RoughnessSpec::None.validate().is_ok());
+        let msg = psd_spec(-1.0).validate().unwrap_err().to_string();
+        assert!(msg.contains("roughness.a_r"), "{msg}");
+    }
+
+    #[test]
+    fn generator_rejects_bad_ranges_and_huge_grids() {
+        let spec = psd_spec(1e-6);
+        for (a, b, l) in [
+            (0.0, -1.0, 10.0),
+            (0.0, f64::NAN, 10.0),
+            (0.0, 0.0, 0.0),
+            (0.0, 10.0, -1.0),
+        ] {
+            assert!(matches!(
+                RoughnessProfile::generate(&spec, a, b, l),
+                Err(RoughnessError::InvalidRange { .. })
+            ));
+        }
+        // 16 · 10 cycle/m · 40 km = 6.4e6 > 2^22.
+        assert!(matches!(
+            RoughnessProfile::generate(&spec, 0.0, 40e3, 0.0),
+            Err(RoughnessError::TooManySamples { .. })
+        ));
+        // Band [0.001, 0.004] cycle/m holds no k / 200 m.
+        let narrow = RoughnessSpec::Psd {
+            a_r: 1e-6,
+            seed: 1,
+            n_min: 0.001,
+            n_max: 0.004,
+        };
+        assert!(matches!(
+            RoughnessProfile::generate(&narrow, 0.0, 100.0, 200.0),
+            Err(RoughnessError::NoHarmonics { .. })
+        ));
+    }
+
+    #[test]
+    fn grid_is_power_of_two_and_fine_enough() {
+        let p = RoughnessProfile::generate(&psd_spec(1e-6), -20.0, 120.0, 200.0).unwrap();
+        let n = p.samples().len();
+        assert!(n.is_power_of_two());
+        // 16 · 10 · 200 = 32000 → 32768 samples, dx = 200/32768 m.
+        assert_eq!(n, 32768);
+        assert_eq!(p.dx(), 200.0 / 32768.0);
+        assert!(p.dx() <= 1.0 / (16.0 * DEFAULT_N_MAX));
+        assert_eq!(p.x_start(), -20.0);
+    }
+
+    #[test]
+    fn outside_the_range_holds_end_values_with_zero_slope() {
+        let p = RoughnessProfile::generate(&psd_spec(1e-6), 0.0, 50.0, 100.0).unwrap();
+        assert_eq!(p.eval(-3.0), (p.samples()[0].r, 0.0));
+        let (r_end, _) = p.eval(50.0);
+        assert_eq!(p.eval(50.5), (r_end, 0.0));
+        assert!(p.eval(f64::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn grid_points_reproduce_samples() {
+        // At t = 0 the Hermite cubic returns the sample exactly.
+        let p = RoughnessProfile::generate(&psd_spec(1e-6), 0.0, 30.0, 60.0).unwrap();
+        for j in [0usize, 1, 17, 4000] {
+            let (r, dr) = p.eval(j as f64 * p.dx());
+            assert!((r - p.samples()[j].r).abs() <= 1e-15 * p.samples()[j].r.abs().max(1e-9));
+            assert!((dr - p.samples()[j].dr_dx).abs() <= 1e-12 * p.samples()[j].dr_dx.abs());
+        }
+    }
+
+    #[test]
+    fn narrower_band_keeps_phases() {
+        let wide = RoughnessSeries::new(&psd_spec(1e-6), 0.0, 50.0, 100.0).unwrap();
+        let narrow_spec = RoughnessSpec::Psd {
+            a_r: 1e-6,
+            seed: 3,
+            n_min: 0.5,
+            n_max: 2.0,
+        };
+        let narrow = RoughnessSeries::new(&narrow_spec, 0.0, 50.0, 100.0).unwrap();
+        assert_eq!(narrow.k_first(), 50);
+        let offset = narrow.k_first() - wide.k_first();
+        for (i, h) in narrow.harmonics().iter().enumerate() {
+            assert_eq!(*h, wide.harmonics()[offset + i]);
+        }
+    }
+
+    #[test]
+    fn iso_equivalent_a_r_gives_same_spectrum() {
+        for class in IsoClass::ALL {
+            let iso = RoughnessSpec::Iso {
+                class,
+                seed: 1,
+                n_min: 0.01,
+                n_max: 10.0,
+            };
+            let psd = psd_spec(class.equivalent_a_r());
+            for n in [0.02, 0.1, 1.0, 7.0] {
+                let (a, b) = (iso.psd(n), psd.psd(n));
+                assert!((a - b).abs() <= 1e-14 * a, "{class:?} n={n}: {a} vs {b}");
+            }
+        }
+    }
+}
