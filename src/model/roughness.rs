@@ -6,7 +6,7 @@
 //! - [`RoughnessSpec`]: what a user writes in TOML — no roughness, the seed's
 //!   spectrum `S_r(n) = A_r (n/n0)^-2` (eq. 1), or an ISO 8608 class — plus the
 //!   seed and the wavenumber band. [`RoughnessSpec::psd`] is the one-sided
-//!   S(n) [m³].
+//!   S(n) \[m³\].
 //! - [`RoughnessSeries`]: the harmonics of eq. 2 with corrected amplitudes,
 //!   `r(x) = Σ a_k cos(2π n_k x − φ_k)`, `n_k = k / L_c`,
 //!   `a_k = sqrt(2 S(n_k) Δn)`, `Δn = 1 / L_c`; evaluable by direct summation
@@ -15,7 +15,7 @@
 //!   inverse FFTs (the paper's "FFT algorithm"), evaluated at any x in O(1) by
 //!   cubic Hermite interpolation. This is what the stepping loop calls.
 //!
-//! `x` is always the absolute coordinate along the bridge [m] (from its left
+//! `x` is always the absolute coordinate along the bridge \[m\] (from its left
 //! support; the approach has x < 0), so a harmonic's phase does not depend on
 //! where the sampled range starts.
 //!
@@ -27,7 +27,7 @@ use std::f64::consts::PI;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex;
-use rustfft::FftPlanner;
+use rustfft::FftPlannerScalar;
 use serde::{Deserialize, Serialize};
 
 /// The seed's discontinuity frequency n0 = 1/(2π) [cycle/m] (eq. 1).
@@ -52,19 +52,21 @@ pub const DEFAULT_N_MIN: f64 = 0.01;
 ///
 /// Why: a tyre's contact patch (0.1–0.3 m long) filters out shorter
 /// wavelengths, and ISO 8608 stops at 2.83 cycle/m; beyond 10 cycle/m the
-/// profile would only cost grid points (the grid spacing is 1/(16 n_max)).
+/// profile would only cost grid points (the grid spacing is 1/(32 n_max)).
 pub const DEFAULT_N_MAX: f64 = 10.0;
 
 /// Grid points per shortest wavelength: dx ≤ 1/(POINTS_PER_WAVELENGTH · n_max).
 ///
-/// Why 16: the cubic Hermite error for a harmonic of wavenumber ω = 2πn is at
-/// most a (ω dx)⁴/384 (value) and a ω (ω dx)³ √3/216 (slope). At ω dx = 2π/16
-/// that is 6e-5 of the shortest harmonic's amplitude; for an n^-2 spectrum over
-/// the default band the rms value error is ≈ 2e-7 of the profile's rms (the
-/// short waves carry almost no amplitude). 8 points would give ≈ 3e-6.
-pub const POINTS_PER_WAVELENGTH: f64 = 16.0;
+/// Why 32: the cubic Hermite error for a harmonic a cos(ωx), ω = 2πn, is at
+/// most a (ω dx)⁴/384 (value) and a ω (ω dx)³ √3/216 (slope). At ω dx = 2π/32
+/// that is 4e-6 of the shortest harmonic's amplitude and 6e-5 of its slope
+/// amplitude. For an n^-2 spectrum over the default band the value error is
+/// ≈ 3e-8 of the profile's rms (rms over x; maxima ≈ 4× that); 16 points gave a
+/// measured maximum of 1.6e-6 rms, 8 points would give ≈ 3e-5.
+pub const POINTS_PER_WAVELENGTH: f64 = 32.0;
 
-/// Most grid samples a profile may hold (2^22, i.e. 64 MiB of samples).
+/// Most grid samples a profile may hold (2^22, i.e. 64 MiB of samples; with
+/// 32 points per wavelength, L_c · n_max ≤ 131072, e.g. 13 km at 10 cycle/m).
 pub const MAX_SAMPLES: usize = 1 << 22;
 
 /// Errors from validating a [`RoughnessSpec`] or generating a profile.
@@ -94,11 +96,11 @@ pub enum RoughnessError {
          finite, non-empty interval"
     )]
     InvalidRange {
-        /// Start of the sampled range [m].
+        /// Start of the sampled range \[m\].
         x_start: f64,
-        /// End of the sampled range [m].
+        /// End of the sampled range \[m\].
         x_end: f64,
-        /// The caller's minimum period [m].
+        /// The caller's minimum period \[m\].
         min_length: f64,
     },
     /// No harmonic k / L_c falls inside the band.
@@ -107,7 +109,7 @@ pub enum RoughnessError {
          cycle/m; widen the band"
     )]
     NoHarmonics {
-        /// Period L_c [m].
+        /// Period L_c \[m\].
         period: f64,
         /// Lower band edge [cycle/m].
         n_min: f64,
@@ -124,7 +126,7 @@ pub enum RoughnessError {
         needed: f64,
         /// The cap, [`MAX_SAMPLES`].
         max: usize,
-        /// Period L_c [m].
+        /// Period L_c \[m\].
         period: f64,
         /// Upper band edge [cycle/m].
         n_max: f64,
@@ -175,13 +177,13 @@ impl IsoClass {
         IsoClass::H,
     ];
 
-    /// The class's geometric-mean Gd(n0) at n0 = [`ISO_N0`] [m³].
+    /// The class's geometric-mean Gd(n0) at n0 = [`ISO_N0`] \[m³\].
     pub fn gd_n0(self) -> f64 {
         16e-6 * 4f64.powi(self as i32)
     }
 
     /// The seed's A_r giving the same spectrum: Gd(0.1) = A_r (0.1 · 2π)^-2, so
-    /// A_r = Gd(0.1) (0.2π)² [m³].
+    /// A_r = Gd(0.1) (0.2π)² \[m³\].
     pub fn equivalent_a_r(self) -> f64 {
         self.gd_n0() * (ISO_N0 / SEED_N0).powi(2)
     }
@@ -207,49 +209,100 @@ fn default_n_max() -> f64 {
 /// n_max = 5.0       # optional [cycle/m], default 10
 /// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+// Deserialised through `RawRoughnessSpec` (defaults, unknown keys rejected).
+#[serde(tag = "kind", rename_all = "kebab-case", from = "RawRoughnessSpec")]
 pub enum RoughnessSpec {
     /// A perfectly smooth deck: r ≡ 0.
     #[default]
     None,
     /// The seed's spectrum `S_r(n) = A_r (n / n0)^-2`, n0 = 1/(2π) cycle/m (eq. 1).
     Psd {
-        /// Roughness coefficient A_r [m²/(cycle/m)] = [m³], ≥ 0.
+        /// Roughness coefficient A_r [m²/(cycle/m)] = \[m³\], ≥ 0.
         a_r: f64,
-        /// Seed of the phase generator.
-        #[serde(default = "default_seed")]
+        /// Seed of the phase generator (TOML default [`DEFAULT_SEED`]).
         seed: u64,
         /// Lower band edge n_min [cycle/m], > 0 (see [`DEFAULT_N_MIN`]).
-        #[serde(default = "default_n_min")]
         n_min: f64,
         /// Upper band edge n_max [cycle/m], > n_min (see [`DEFAULT_N_MAX`]).
-        #[serde(default = "default_n_max")]
         n_max: f64,
     },
     /// An ISO 8608 class: `Gd(n) = Gd(n0) (n / 0.1)^-2`.
     Iso {
         /// The road class A–H.
         class: IsoClass,
-        /// Seed of the phase generator.
-        #[serde(default = "default_seed")]
+        /// Seed of the phase generator (TOML default [`DEFAULT_SEED`]).
         seed: u64,
         /// Lower band edge n_min [cycle/m], > 0 (see [`DEFAULT_N_MIN`]).
-        #[serde(default = "default_n_min")]
         n_min: f64,
         /// Upper band edge n_max [cycle/m], > n_min (see [`DEFAULT_N_MAX`]).
+        n_max: f64,
+    },
+}
+
+/// What TOML deserialises into before becoming a [`RoughnessSpec`]: serde
+/// ignores extra keys on a unit variant of an internally tagged enum, so `None`
+/// is a struct variant here and `kind = "none"` with `seed = 3` is rejected.
+#[derive(Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum RawRoughnessSpec {
+    None {},
+    Psd {
+        a_r: f64,
+        #[serde(default = "default_seed")]
+        seed: u64,
+        #[serde(default = "default_n_min")]
+        n_min: f64,
+        #[serde(default = "default_n_max")]
+        n_max: f64,
+    },
+    Iso {
+        class: IsoClass,
+        #[serde(default = "default_seed")]
+        seed: u64,
+        #[serde(default = "default_n_min")]
+        n_min: f64,
         #[serde(default = "default_n_max")]
         n_max: f64,
     },
 }
 
+impl From<RawRoughnessSpec> for RoughnessSpec {
+    fn from(raw: RawRoughnessSpec) -> Self {
+        match raw {
+            RawRoughnessSpec::None {} => RoughnessSpec::None,
+            RawRoughnessSpec::Psd {
+                a_r,
+                seed,
+                n_min,
+                n_max,
+            } => RoughnessSpec::Psd {
+                a_r,
+                seed,
+                n_min,
+                n_max,
+            },
+            RawRoughnessSpec::Iso {
+                class,
+                seed,
+                n_min,
+                n_max,
+            } => RoughnessSpec::Iso {
+                class,
+                seed,
+                n_min,
+                n_max,
+            },
+        }
+    }
+}
+
 impl RoughnessSpec {
-    /// The one-sided model spectrum S(n) [m³] at spatial frequency n [cycle/m]
+    /// The one-sided model spectrum S(n) \[m³\] at spatial frequency n [cycle/m]
     /// (eq. 1, or ISO 8608's Gd), not band-limited: the generator uses it only
     /// on [n_min, n_max]. Returns 0 for `None` and for n ≤ 0 or NaN (a one-sided
     /// spectrum has no negative frequencies; n^-2 has no value at 0).
     pub fn psd(&self, n: f64) -> f64 {
-        // `!(n > 0)` also catches NaN.
-        if !(n > 0.0) {
+        if n.is_nan() || n <= 0.0 {
             return 0.0;
         }
         match *self {
@@ -317,9 +370,9 @@ impl RoughnessSpec {
 pub struct Harmonic {
     /// Spatial frequency n_k = k / L_c [cycle/m].
     pub n: f64,
-    /// One-sided amplitude a_k = sqrt(2 S(n_k) Δn) [m].
+    /// One-sided amplitude a_k = sqrt(2 S(n_k) Δn) \[m\].
     pub amplitude: f64,
-    /// Phase φ_k ∈ [0, 2π) [rad].
+    /// Phase φ_k ∈ [0, 2π) \[rad\].
     pub phase: f64,
 }
 
@@ -337,8 +390,8 @@ pub struct RoughnessSeries {
 }
 
 impl RoughnessSeries {
-    /// Builds the harmonics for the travel range [x_start, x_end] [m] with period
-    /// `L_c = max(min_length, x_end − x_start)` [m] (callers pass
+    /// Builds the harmonics for the travel range [x_start, x_end] \[m\] with period
+    /// `L_c = max(min_length, x_end − x_start)` \[m\] (callers pass
     /// min_length = 2 × bridge length, the paper's L_c).
     ///
     /// Amplitudes: `a_k = sqrt(2 S(n_k) Δn)`, Δn = 1/L_c, so that each harmonic's
@@ -350,7 +403,10 @@ impl RoughnessSeries {
     /// `ChaCha8Rng::seed_from_u64(seed)`, drawn for k = 1, 2, … in order (also
     /// below n_min), so a narrower band keeps the phases of the harmonics it
     /// keeps. Only `rand_chacha`'s stream is used (no `rand` distribution), so a
-    /// seed gives the same profile on every machine and `rand` version.
+    /// seed gives bit-identical phases on every machine and `rand` version; the
+    /// sampled profile (scalar FFT, see [`RoughnessProfile::from_series`]) is
+    /// bit-identical on one platform and equal to rounding (libm's sin/cos may
+    /// differ in the last ulp) across platforms.
     ///
     /// For `None` the series is empty.
     pub fn new(
@@ -372,7 +428,8 @@ impl RoughnessSeries {
             return Err(range_err);
         }
         let period = min_length.max(x_end - x_start);
-        if !(period > 0.0) {
+        // Both terms are finite and ≥ 0 here, so only 0 remains to reject.
+        if period <= 0.0 {
             return Err(range_err);
         }
         let (Some((n_min, n_max)), Some(seed)) = (spec.band(), spec.seed()) else {
@@ -394,10 +451,12 @@ impl RoughnessSeries {
                 n_max,
             });
         }
-        // n_k = k / L_c ∈ [n_min, n_max], k ≥ 1. Both bounds fit in usize:
-        // n_max L_c < MAX_SAMPLES / 16 here.
-        let k_first = ((n_min * period).ceil() as usize).max(1);
-        let k_last = (n_max * period).floor() as usize;
+        // n_k = k / L_c ∈ [n_min, n_max], k ≥ 1, edges inclusive up to rounding
+        // (0.07 · 100 is 7.000000000000001). Both bounds fit in usize:
+        // n_max L_c ≤ MAX_SAMPLES / 32 here.
+        const EDGE: f64 = 1e-9;
+        let k_first = ((n_min * period * (1.0 - EDGE)).ceil() as usize).max(1);
+        let k_last = (n_max * period * (1.0 + EDGE)).floor() as usize;
         if k_last < k_first {
             return Err(RoughnessError::NoHarmonics {
                 period,
@@ -440,12 +499,12 @@ impl RoughnessSeries {
         self.k_first
     }
 
-    /// Period L_c [m].
+    /// Period L_c \[m\].
     pub fn period(&self) -> f64 {
         self.period
     }
 
-    /// Variance of r over one period, Σ a_k²/2 [m²].
+    /// Variance of r over one period, Σ a_k²/2 \[m²\].
     pub fn variance(&self) -> f64 {
         self.harmonics
             .iter()
@@ -453,7 +512,7 @@ impl RoughnessSeries {
             .sum()
     }
 
-    /// (r [m], dr/dx [-]) at x [m] by direct summation of the series, O(harmonics):
+    /// (r \[m\], dr/dx [-]) at x \[m\] by direct summation of the series, O(harmonics):
     /// the reference for [`RoughnessProfile::eval`], not for the stepping loop.
     pub fn eval_direct(&self, x: f64) -> (f64, f64) {
         let mut r = 0.0;
@@ -472,7 +531,7 @@ impl RoughnessSeries {
 /// r and r' at one grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RoughnessSample {
-    /// Roughness r [m] (positive up, added to the deck displacement, eq. 8).
+    /// Roughness r \[m\] (positive up, added to the deck displacement, eq. 8).
     pub r: f64,
     /// Slope dr/dx [-].
     pub dr_dx: f64,
@@ -510,7 +569,7 @@ impl RoughnessProfile {
     }
 
     /// Generates the profile of `spec` over the travel range [x_start, x_end]
-    /// [m] (approach, deck and exit) with period `L_c = max(min_length,
+    /// \[m\] (approach, deck and exit) with period `L_c = max(min_length,
     /// x_end − x_start)` (callers pass min_length = 2 × bridge length). See
     /// [`RoughnessSeries::new`] for amplitudes and phases, and
     /// [`RoughnessProfile::from_series`] for the grid. `None` gives [`flat`].
@@ -526,8 +585,8 @@ impl RoughnessProfile {
         Ok(Self::from_series(&series))
     }
 
-    /// Samples a series over one period: N = the power of two ≥ 16 n_max L_c
-    /// (so dx ≤ 1/(16 n_max), see [`POINTS_PER_WAVELENGTH`]), and r, r' on the
+    /// Samples a series over one period: N = the power of two ≥ 32 n_max L_c
+    /// (so dx ≤ 1/(32 n_max), see [`POINTS_PER_WAVELENGTH`]), and r, r' on the
     /// grid each by one inverse FFT of length N:
     /// `r_j = Re Σ_k a_k e^{iθ_k} e^{2πi kj/N}`,
     /// `r'_j = Re Σ_k i 2π n_k a_k e^{iθ_k} e^{2πi kj/N}`,
@@ -538,7 +597,7 @@ impl RoughnessProfile {
         };
         let period = series.period;
         let k_last = series.k_first + series.harmonics.len() - 1;
-        // `RoughnessSeries::new` capped 16 n_max L_c at MAX_SAMPLES; 2 k_last + 2
+        // `RoughnessSeries::new` capped 32 n_max L_c at MAX_SAMPLES; 2 k_last + 2
         // keeps every harmonic strictly below Nyquist whatever n_max is.
         let needed = ((POINTS_PER_WAVELENGTH * series.n_max.max(last.n) * period).ceil() as usize)
             .max(2 * k_last + 2)
@@ -547,7 +606,9 @@ impl RoughnessProfile {
         let dx = period / len as f64;
 
         let mut buf = vec![Complex::new(0.0, 0.0); len];
-        let fft = FftPlanner::<f64>::new().plan_fft_inverse(len);
+        // The scalar planner, not the runtime-dispatched SIMD one: the same
+        // machine-independent code path (and rounding) on every CPU.
+        let fft = FftPlannerScalar::<f64>::new().plan_fft_inverse(len);
         let phasors = |buf: &mut [Complex<f64>], derivative: bool| {
             buf.fill(Complex::new(0.0, 0.0));
             for (i, h) in series.harmonics.iter().enumerate() {
@@ -587,7 +648,7 @@ impl RoughnessProfile {
         profile
     }
 
-    /// (r [m], dr/dx [-]) at x [m], O(1), no allocation.
+    /// (r \[m\], dr/dx [-]) at x \[m\], O(1), no allocation.
     ///
     /// Inside [x_start, x_end]: cubic Hermite interpolation of (r, r') at the
     /// two neighbouring samples (C¹; r' is the cubic's own derivative, so it is
@@ -640,17 +701,17 @@ impl RoughnessProfile {
         &self.samples
     }
 
-    /// Grid spacing dx [m] (0 for a flat profile).
+    /// Grid spacing dx \[m\] (0 for a flat profile).
     pub fn dx(&self) -> f64 {
         self.dx
     }
 
-    /// First grid point x_0 = start of the travel range [m].
+    /// First grid point x_0 = start of the travel range \[m\].
     pub fn x_start(&self) -> f64 {
         self.x_start
     }
 
-    /// End of the travel range [m]; beyond it `eval` holds r(x_end).
+    /// End of the travel range \[m\]; beyond it `eval` holds r(x_end).
     pub fn x_end(&self) -> f64 {
         self.x_end
     }
@@ -715,6 +776,25 @@ mod tests {
         assert!(bad_class.is_err());
         let bad_kind = toml::from_str::<RoughnessSpec>("kind = \"sine\"");
         assert!(bad_kind.is_err());
+        for spec in [
+            RoughnessSpec::None,
+            psd_spec(2e-6),
+            RoughnessSpec::Iso {
+                class: IsoClass::H,
+                seed: 11,
+                n_min: 0.2,
+                n_max: 3.0,
+            },
+        ] {
+            let text = toml::to_string(&spec).unwrap();
+            assert_eq!(
+                toml::from_str::<RoughnessSpec>(&text).unwrap(),
+                spec,
+                "{text}"
+            );
+        }
+        let none_with_seed = toml::from_str::<RoughnessSpec>("kind = \"none\"\nseed = 3");
+        assert!(none_with_seed.is_err(), "{none_with_seed:?}");
     }
 
     #[test]
@@ -758,9 +838,9 @@ mod tests {
                 Err(RoughnessError::InvalidRange { .. })
             ));
         }
-        // 16 · 10 cycle/m · 40 km = 6.4e6 > 2^22.
+        // 32 · 10 cycle/m · 20 km = 6.4e6 > 2^22.
         assert!(matches!(
-            RoughnessProfile::generate(&spec, 0.0, 40e3, 0.0),
+            RoughnessProfile::generate(&spec, 0.0, 20e3, 0.0),
             Err(RoughnessError::TooManySamples { .. })
         ));
         // Band [0.001, 0.004] cycle/m holds no k / 200 m.
@@ -781,10 +861,10 @@ mod tests {
         let p = RoughnessProfile::generate(&psd_spec(1e-6), -20.0, 120.0, 200.0).unwrap();
         let n = p.samples().len();
         assert!(n.is_power_of_two());
-        // 16 · 10 · 200 = 32000 → 32768 samples, dx = 200/32768 m.
-        assert_eq!(n, 32768);
-        assert_eq!(p.dx(), 200.0 / 32768.0);
-        assert!(p.dx() <= 1.0 / (16.0 * DEFAULT_N_MAX));
+        // 32 · 10 · 200 = 64000 → 65536 samples, dx = 200/65536 m.
+        assert_eq!(n, 65536);
+        assert_eq!(p.dx(), 200.0 / 65536.0);
+        assert!(p.dx() <= 1.0 / (32.0 * DEFAULT_N_MAX));
         assert_eq!(p.x_start(), -20.0);
     }
 
@@ -819,6 +899,21 @@ mod tests {
         };
         let narrow = RoughnessSeries::new(&narrow_spec, 0.0, 50.0, 100.0).unwrap();
         assert_eq!(narrow.k_first(), 50);
+        // Band edges are inclusive: 0.5 · 100 and 2.0 · 100 are harmonics 50, 200.
+        assert_eq!(narrow.harmonics().len(), 151);
+        // 0.07 · 100 = 7.000000000000001 in floating point; harmonic 7 is kept.
+        let edge = RoughnessSpec::Psd {
+            a_r: 1e-6,
+            seed: 3,
+            n_min: 0.07,
+            n_max: 2.0,
+        };
+        assert_eq!(
+            RoughnessSeries::new(&edge, 0.0, 10.0, 100.0)
+                .unwrap()
+                .k_first(),
+            7
+        );
         let offset = narrow.k_first() - wide.k_first();
         for (i, h) in narrow.harmonics().iter().enumerate() {
             assert_eq!(*h, wide.harmonics()[offset + i]);
