@@ -378,7 +378,7 @@ fn vehicle_model(
     let physical = |e: crate::model::vehicle::VehicleError| cfg.key_error(prefix, e.to_string());
     match kind {
         "moving-force" => {
-            let p: MovingForceParams = cfg.parse_table(prefix, table)?;
+            let p: MovingForceParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             let load = match (p.load, p.mass) {
                 (Some(l), None) => l,
                 (None, Some(m)) => check_positive(cfg, &format!("{prefix}.mass"), m)? * GRAVITY,
@@ -393,15 +393,15 @@ fn vehicle_model(
             Vehicle::moving_force(load).map_err(physical)
         }
         "rigid-bar" => {
-            let p: RigidBarParams = cfg.parse_table(prefix, table)?;
+            let p: RigidBarParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             Vehicle::rigid_bar(p.mass, p.inertia, p.k1, p.k2, p.c1, p.c2, p.a1, p.a2).map_err(physical)
         }
         "quarter-car" => {
-            let p: QuarterCarParams = cfg.parse_table(prefix, table)?;
+            let p: QuarterCarParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             Vehicle::quarter_car(p.body_mass, p.axle_mass, p.ks, p.cs, p.kt, p.ct).map_err(physical)
         }
         "half-car" | "truck" => {
-            let p: TruckParams = cfg.parse_table(prefix, table)?;
+            let p: TruckParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             if kind == "half-car" && p.axles.len() != 2 {
                 return Err(cfg.key_error(
                     &format!("{prefix}.axles"),
@@ -425,7 +425,7 @@ fn vehicle_model(
             Ok(v)
         }
         _ => {
-            let p: CustomParams = cfg.parse_table(prefix, table)?;
+            let p: CustomParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             let n = p.dofs.len();
             let matrix = |key: &str, rows: &[Vec<f64>]| -> Result<DMatrix<f64>, ConfigError> {
                 if rows.len() != n || rows.iter().any(|r| r.len() != n) {

@@ -88,9 +88,20 @@ impl LoadedConfig {
         prefix: &str,
         table: toml::Table,
     ) -> Result<T, ConfigError> {
+        self.parse_table_with(prefix, table, &[])
+    }
+
+    /// Like [`Self::parse_table`], with `also_valid` keys that were split off
+    /// the table beforehand but belong to it (for suggestions).
+    pub fn parse_table_with<T: DeserializeOwned>(
+        &self,
+        prefix: &str,
+        table: toml::Table,
+        also_valid: &[&str],
+    ) -> Result<T, ConfigError> {
         serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
             let key = join_key(prefix, &e.path().to_string());
-            let reason = with_suggestion(&e.inner().to_string());
+            let reason = with_suggestion(&e.inner().to_string(), also_valid);
             self.key_error(&key, reason)
         })
     }
@@ -268,16 +279,22 @@ fn locate_key(source: &str, key: &str) -> Option<(usize, usize)> {
 }
 
 /// Appends "did you mean `x`?" to serde's "unknown field" messages.
-pub(crate) fn with_suggestion(message: &str) -> String {
+pub(crate) fn with_suggestion(message: &str, also_valid: &[&str]) -> String {
     let Some(rest) = message.strip_prefix("unknown field `") else {
         return message.to_string();
     };
     let Some((field, expected)) = rest.split_once('`') else {
         return message.to_string();
     };
-    let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    // toml appends "for key `…`"; only the expected list proposes keys.
+    let expected = expected.split(" for key").next().unwrap_or(expected);
+    let mut candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    candidates.extend(also_valid.iter().filter(|k| **k != "type"));
     match nearest(field, &candidates) {
-        Some(best) => format!("unknown key `{field}`; did you mean `{best}`? (valid keys:{expected})"),
+        Some(best) => format!(
+            "unknown key `{field}`; did you mean `{best}`? (valid keys here: {})",
+            candidates.join(", ")
+        ),
         None => message.to_string(),
     }
 }
@@ -312,7 +329,7 @@ mod tests {
     #[test]
     fn suggests_nearest_key() {
         let msg = "unknown field `sped`, expected one of `speed`, `alpha`, `lane`";
-        assert!(with_suggestion(msg).contains("did you mean `speed`?"));
+        assert!(with_suggestion(msg, &[]).contains("did you mean `speed`?"));
     }
 
     #[test]
