@@ -1,1 +1,65 @@
-fn main(){}
+//! Compiles `schemas/vbi/*.proto` with protox (pure Rust, no system `protoc`):
+//! prost types go to `$OUT_DIR/vbi.rs`, and the encoded `FileDescriptorSet`
+//! (every vbi file plus its imports, with source info so field comments and
+//! units travel inside each recording) to `$OUT_DIR/vbi_descriptor.bin`.
+
+use std::path::{Path, PathBuf};
+
+const SCHEMA_ROOT: &str = "schemas";
+const SCHEMA_DIR: &str = "schemas/vbi";
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    println!("cargo:rerun-if-changed=build.rs");
+    // A directory here makes cargo re-run when any file below it changes.
+    println!("cargo:rerun-if-changed={SCHEMA_DIR}");
+    let manifest_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
+    std::env::set_current_dir(&manifest_dir)?;
+    if !Path::new(SCHEMA_DIR).is_dir() {
+        // Only a checkout without the schemas gets here (e.g. a worktree of an
+        // older branch sharing this target dir, whose crate includes none of
+        // the generated code). A crate that does include it fails right after
+        // with "couldn't read .../vbi.rs", so say why here.
+        println!(
+            "cargo:warning={} has no {SCHEMA_DIR}/: no protobuf types generated",
+            manifest_dir.display()
+        );
+        return Ok(());
+    }
+
+    // Sorted so the descriptor set, hence every recording, is byte-stable.
+    let mut files: Vec<PathBuf> = std::fs::read_dir(SCHEMA_DIR)?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|ext| ext == "proto"))
+        .map(|p| {
+            p.strip_prefix(SCHEMA_ROOT)
+                .map(Path::to_path_buf)
+                .unwrap_or(p)
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(format!("no .proto files in {SCHEMA_DIR}").into());
+    }
+
+    let mut compiler = protox::Compiler::new([SCHEMA_ROOT])?;
+    compiler
+        .include_source_info(true)
+        .include_imports(true)
+        .open_files(&files)?;
+    let out_dir = PathBuf::from(std::env::var("OUT_DIR")?);
+    std::fs::write(
+        out_dir.join("vbi_descriptor.bin"),
+        compiler.encode_file_descriptor_set(),
+    )?;
+    let fds = compiler.file_descriptor_set();
+
+    prost_build::Config::new()
+        .enable_type_names()
+        .type_attribute(".vbi", "#[derive(serde::Serialize)]")
+        .field_attribute(
+            ".vbi.RunSummary.status",
+            "#[serde(serialize_with = \"crate::record::proto::serialize_status\")]",
+        )
+        .compile_fds(fds)?;
+    Ok(())
+}
