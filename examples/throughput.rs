@@ -12,13 +12,21 @@ use std::time::Instant;
 use vbi::solver::coupled::CoupledStepper;
 
 fn config(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("configs")
+        .join(name)
 }
 
 fn main() -> anyhow::Result<()> {
-    println!("{:<34} {:>6} {:>8} {:>14} {:>14}", "case", "modes", "contacts", "off [steps/s]", "on [steps/s]");
+    println!(
+        "{:<34} {:>6} {:>8} {:>14} {:>14}",
+        "case", "modes", "contacts", "off [steps/s]", "on [steps/s]"
+    );
     for (name, overrides) in [
-        ("example1-case2.toml", vec!["vehicles.0.alpha=0.31".to_string()]),
+        (
+            "example1-case2.toml",
+            vec!["vehicles.0.alpha=0.31".to_string()],
+        ),
         ("bench-20modes-4axles.toml", vec![]),
     ] {
         let loaded = vbi::config::load(&config(name), &overrides)?;
@@ -35,7 +43,8 @@ fn main() -> anyhow::Result<()> {
             for _ in 0..=scenario.steps {
                 stepper.step();
                 let snap = stepper.snapshot();
-                sink += scenario.model.probe.dynamic(snap).0 + scenario.model.probe.static_deflection(snap);
+                sink += scenario.model.probe.dynamic(snap).0
+                    + scenario.model.probe.static_deflection(snap);
             }
             steps += scenario.steps + 1;
         }
@@ -47,7 +56,11 @@ fn main() -> anyhow::Result<()> {
         let mut on_steps = 0u64;
         let mut on_time = 0.0;
         while on_time < 3.0 {
-            let opts = vbi::run::RunOptions { output: &out, progress: false, interrupt: None };
+            let opts = vbi::run::RunOptions {
+                output: &out,
+                progress: false,
+                interrupt: None,
+            };
             let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
             on_steps += outcome.summary.steps + 1;
             on_time += outcome.wall_time.as_secs_f64();

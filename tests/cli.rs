@@ -43,7 +43,13 @@ fn expect_refusal(name: &str, text: &str, extra: &[&str], needles: &[&str]) {
     let dir = common::scratch(&format!("cli-{name}"));
     let cfg = common::write_config(&dir, "bad.toml", text);
     let out = dir.join("out.mcap");
-    let mut args = vec!["run", cfg.to_str().unwrap(), "-o", out.to_str().unwrap(), "-q"];
+    let mut args = vec![
+        "run",
+        cfg.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+    ];
     args.extend_from_slice(extra);
     let o = vbi(&args, &dir);
     let msg = stderr(&o);
@@ -74,11 +80,26 @@ fn malformed_toml_names_line_and_column() {
 #[test]
 fn unknown_key_suggests_the_nearest() {
     let text = GOOD.replace("speed = 20.0", "sped = 20.0");
-    expect_refusal("unknown-vehicle-key", &text, &[], &["vehicles.0.sped", "did you mean `speed`?"]);
+    expect_refusal(
+        "unknown-vehicle-key",
+        &text,
+        &[],
+        &["vehicles.0.sped", "did you mean `speed`?"],
+    );
     let text = GOOD.replace("modes = 6", "mode = 6");
-    expect_refusal("unknown-bridge-key", &text, &[], &["bridge.mode", "did you mean `modes`?"]);
+    expect_refusal(
+        "unknown-bridge-key",
+        &text,
+        &[],
+        &["bridge.mode", "did you mean `modes`?"],
+    );
     let text = GOOD.replace("quarter-car", "quater-car");
-    expect_refusal("unknown-type", &text, &[], &["vehicles.0.type", "did you mean `quarter-car`?"]);
+    expect_refusal(
+        "unknown-type",
+        &text,
+        &[],
+        &["vehicles.0.type", "did you mean `quarter-car`?"],
+    );
 }
 
 #[test]
@@ -87,14 +108,29 @@ fn non_physical_values_are_refused() {
     expect_refusal("negative-ei", &text, &[], &["bridge.EI", "> 0"]);
     let text = GOOD.replace("kt = 1.6e6", "kt = 0.0");
     expect_refusal("zero-tyre", &text, &[], &["vehicles.0", "kt"]);
-    expect_refusal("too-many-modes", GOOD, &["--set", "bridge.modes=500"], &["bridge.modes", "--set"]);
-    expect_refusal("bad-set", GOOD, &["--set", "vehicles.4.speed=1"], &["--set", "out of range"]);
+    expect_refusal(
+        "too-many-modes",
+        GOOD,
+        &["--set", "bridge.modes=500"],
+        &["bridge.modes", "--set"],
+    );
+    expect_refusal(
+        "bad-set",
+        GOOD,
+        &["--set", "vehicles.4.speed=1"],
+        &["--set", "out of range"],
+    );
 }
 
 #[test]
 fn a_vehicle_that_never_meets_the_bridge_is_refused() {
     let text = GOOD.replace("speed = 20.0", "speed = 20.0\nstart_x = 45.0");
-    expect_refusal("never-meets", &text, &[], &["vehicles.0", "never meets the bridge", "direction"]);
+    expect_refusal(
+        "never-meets",
+        &text,
+        &[],
+        &["vehicles.0", "never meets the bridge", "direction"],
+    );
 }
 
 #[test]
@@ -112,7 +148,16 @@ fn an_unwritable_output_is_refused() {
     let dir = common::scratch("cli-unwritable");
     let cfg = common::write_config(&dir, "good.toml", GOOD);
     let out = dir.join("no-such-dir").join("out.mcap");
-    let o = vbi(&["run", cfg.to_str().unwrap(), "-o", out.to_str().unwrap(), "-q"], &dir);
+    let o = vbi(
+        &[
+            "run",
+            cfg.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+        &dir,
+    );
     let msg = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{msg}");
     assert!(msg.contains("no-such-dir"), "{msg}");
@@ -139,10 +184,17 @@ fn runs_are_byte_identical_and_decimation_keeps_the_summary() {
     let i50 = vbi::record::inspect(&dir.join("every50.mcap")).unwrap();
     let s1 = i1.run_summary.as_ref().expect("summary");
     let s50 = i50.run_summary.as_ref().expect("summary");
-    assert_eq!(s1.impact_factor, s50.impact_factor, "summary uses every step");
+    assert_eq!(
+        s1.impact_factor, s50.impact_factor,
+        "summary uses every step"
+    );
     assert_eq!(s1.steps, s50.steps);
     let count = |i: &vbi::record::RecordingInfo, t: &str| {
-        i.topics.iter().find(|x| x.topic == t).map(|x| x.message_count).unwrap()
+        i.topics
+            .iter()
+            .find(|x| x.topic == t)
+            .map(|x| x.message_count)
+            .unwrap()
     };
     let n1 = count(&i1, "/bridge/midspan");
     let n50 = count(&i50, "/bridge/midspan");
@@ -160,9 +212,47 @@ fn runs_are_byte_identical_and_decimation_keeps_the_summary() {
 #[test]
 fn modes_prints_bridge_and_vehicle_frequencies() {
     let cfg = common::config_path("example1-case1.toml");
-    let o = vbi(&["modes", cfg.to_str().unwrap()], Path::new(env!("CARGO_TARGET_TMPDIR")));
+    let o = vbi(
+        &["modes", cfg.to_str().unwrap()],
+        Path::new(env!("CARGO_TARGET_TMPDIR")),
+    );
     assert_eq!(o.status.code(), Some(0));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("8.926"), "{text}");
     assert!(text.contains("rigid-bar"), "{text}");
+}
+
+#[test]
+fn a_fresh_recording_decodes_with_the_official_python_readers() {
+    // Every channel of a real run (two vehicles, roughness) decoded by the
+    // official `mcap` + `mcap-protobuf-support` packages from the embedded
+    // descriptors alone.
+    let dir = common::scratch("cli-python");
+    let cfg = common::config_path("two-trucks.toml");
+    let o = vbi(
+        &["run", cfg.to_str().unwrap(), "-o", "run.mcap", "-q"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/decode_all.py");
+    let py = Command::new("python3")
+        .arg(&script)
+        .arg(dir.join("run.mcap"))
+        .output()
+        .expect("python3 must be installed");
+    let out = String::from_utf8_lossy(&py.stdout);
+    assert!(
+        py.status.success(),
+        "decode_all.py failed (pip install -r tests/python/requirements.txt?):\n{out}\n{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    for topic in [
+        "/bridge/midspan",
+        "/bridge/modal",
+        "/vehicles/1/contacts",
+        "/run/summary",
+    ] {
+        assert!(out.contains(topic), "{topic} not decoded:\n{out}");
+    }
+    println!("{out}");
 }

@@ -58,7 +58,10 @@ fn midspan_history_and_daf_match_the_modal_series() {
         );
         // 0.5 %: the bar; 10 modes of a 20-element beam are far inside it.
         assert!(rel < 5e-3, "DAF {daf} vs series {daf_ref}");
-        assert!(max_err / max_ref < 5e-3, "history error {max_err} of {max_ref}");
+        assert!(
+            max_err / max_ref < 5e-3,
+            "history error {max_err} of {max_ref}"
+        );
         // The static reference is the full-stiffness influence line: at
         // midspan it is exactly P L³/48EI.
         let static_peak = h.peaks.max_static;

@@ -31,7 +31,11 @@ static GLOBAL: Counting = Counting;
 fn coupled_step_allocates_nothing() {
     // Two trucks with damped tyres (the Woodbury path) on a rough deck, and
     // the undamped rigid bar of Example 1.
-    for config in ["two-trucks.toml", "example1-case1.toml", "moving-force.toml"] {
+    for config in [
+        "two-trucks.toml",
+        "example1-case1.toml",
+        "moving-force.toml",
+    ] {
         let (_, sc) = common::scenario(config, &[]);
         let mut stepper =
             vbi::solver::coupled::CoupledStepper::new(&sc.model.problem, sc.dt).expect("stepper");
@@ -46,7 +50,12 @@ fn coupled_step_allocates_nothing() {
         }
         let after = ALLOCATIONS.load(Ordering::Relaxed);
         assert!(checksum.is_finite());
-        assert_eq!(after - before, 0, "{config}: {} allocations in {steps} steps", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "{config}: {} allocations in {steps} steps",
+            after - before
+        );
         println!("{config}: {steps} steps, 0 allocations");
     }
 }

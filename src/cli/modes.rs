@@ -28,7 +28,10 @@ pub fn run(args: ModesArgs) -> anyhow::Result<ExitCode> {
         .enumerate()
     {
         println!();
-        println!("vehicle {i} ({kind}) on rigid ground: {} modes", freqs.len());
+        println!(
+            "vehicle {i} ({kind}) on rigid ground: {} modes",
+            freqs.len()
+        );
         if freqs.is_empty() {
             println!("  (no dofs: a moving force)");
         }

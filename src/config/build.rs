@@ -65,7 +65,10 @@ fn check_positive(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigEr
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(cfg.key_error(key, format!("{v} is not physical: it must be a finite number > 0")))
+        Err(cfg.key_error(
+            key,
+            format!("{v} is not physical: it must be a finite number > 0"),
+        ))
     }
 }
 
@@ -73,7 +76,10 @@ fn check_non_negative(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, Conf
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(cfg.key_error(key, format!("{v} is not physical: it must be a finite number >= 0")))
+        Err(cfg.key_error(
+            key,
+            format!("{v} is not physical: it must be a finite number >= 0"),
+        ))
     }
 }
 
@@ -83,11 +89,17 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     if b.kind != "beam" {
         return Err(cfg.key_error(
             "bridge.type",
-            format!("unknown bridge type `{}`; the available type is `beam`", b.kind),
+            format!(
+                "unknown bridge type `{}`; the available type is `beam`",
+                b.kind
+            ),
         ));
     }
     if b.spans.is_empty() {
-        return Err(cfg.key_error("bridge.spans", "give at least one span length [m], e.g. spans = [30.0]"));
+        return Err(cfg.key_error(
+            "bridge.spans",
+            "give at least one span length [m], e.g. spans = [30.0]",
+        ));
     }
     for (i, s) in b.spans.iter().enumerate() {
         check_positive(cfg, &format!("bridge.spans.{i}"), *s)?;
@@ -97,7 +109,9 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     }
     let ei = match (b.ei, b.e, b.i) {
         (Some(ei), None, None) => check_positive(cfg, "bridge.EI", ei)?,
-        (None, Some(e), Some(i)) => check_positive(cfg, "bridge.E", e)? * check_positive(cfg, "bridge.I", i)?,
+        (None, Some(e), Some(i)) => {
+            check_positive(cfg, "bridge.E", e)? * check_positive(cfg, "bridge.I", i)?
+        }
         _ => {
             return Err(cfg.key_error(
                 "bridge.EI",
@@ -105,18 +119,17 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
             ))
         }
     };
-    let mass = match (b.mass_per_length, b.rho, b.area) {
-        (Some(m), None, None) => check_positive(cfg, "bridge.mass_per_length", m)?,
-        (None, Some(rho), Some(a)) => {
-            check_positive(cfg, "bridge.rho", rho)? * check_positive(cfg, "bridge.A", a)?
-        }
-        _ => {
-            return Err(cfg.key_error(
+    let mass =
+        match (b.mass_per_length, b.rho, b.area) {
+            (Some(m), None, None) => check_positive(cfg, "bridge.mass_per_length", m)?,
+            (None, Some(rho), Some(a)) => {
+                check_positive(cfg, "bridge.rho", rho)? * check_positive(cfg, "bridge.A", a)?
+            }
+            _ => return Err(cfg.key_error(
                 "bridge.mass_per_length",
                 "give the mass either as mass_per_length [kg/m] or as both rho [kg/m³] and A [m²]",
-            ))
-        }
-    };
+            )),
+        };
     let stations = b.spans.len() + 1;
     let supports = match &b.supports {
         Some(s) if s.len() != stations => {
@@ -150,11 +163,15 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     if b.modes == 0 || b.modes > n_free {
         return Err(cfg.key_error(
             "bridge.modes",
-            format!("{} modes requested; the model has {n_free} free dofs: choose 1..={n_free}", b.modes),
+            format!(
+                "{} modes requested; the model has {n_free} free dofs: choose 1..={n_free}",
+                b.modes
+            ),
         ));
     }
     let (k, m) = beam.stiffness_and_mass();
-    let modal = ModalBasis::compute(&k, &m, b.modes).map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
+    let modal = ModalBasis::compute(&k, &m, b.modes)
+        .map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
     let two_xi_omega = modal_damping(cfg, &modal)?;
     let length = beam.length();
     let probe_x = match b.probe_x {
@@ -192,7 +209,9 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let r = problem.mode_count();
     let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
     beam.shape_at_into(probe_x, &mut shape);
-    problem.modal.contact_vector_into(&shape, &mut psi, &mut dpsi);
+    problem
+        .modal
+        .contact_vector_into(&shape, &mut psi, &mut dpsi);
     let influence = beam
         .static_influence(probe_x)
         .map_err(|e| cfg.key_error("bridge", e.to_string()))?;
@@ -217,7 +236,11 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
             .iter()
             .map(|v| v.vehicle.ground_frequencies_hz())
             .collect(),
-        vehicle_kinds: problem.traffic.iter().map(|v| v.vehicle.kind.clone()).collect(),
+        vehicle_kinds: problem
+            .traffic
+            .iter()
+            .map(|v| v.vehicle.kind.clone())
+            .collect(),
         problem,
         probe,
         crossing_time,
@@ -278,7 +301,11 @@ fn vehicle_run(
             motion_table.insert(key.to_string(), v);
         }
     }
-    let Some(kind) = motion_table.get("type").and_then(|v| v.as_str()).map(str::to_string) else {
+    let Some(kind) = motion_table
+        .get("type")
+        .and_then(|v| v.as_str())
+        .map(str::to_string)
+    else {
         return Err(cfg.key_error(
             &format!("{prefix}.type"),
             format!("missing vehicle type; one of: {}", VEHICLE_TYPES.join(", ")),
@@ -288,7 +315,10 @@ fn vehicle_run(
         let hint = nearest(&kind, &VEHICLE_TYPES).unwrap_or("custom");
         return Err(cfg.key_error(
             &format!("{prefix}.type"),
-            format!("unknown vehicle type `{kind}`; did you mean `{hint}`? (types: {})", VEHICLE_TYPES.join(", ")),
+            format!(
+                "unknown vehicle type `{kind}`; did you mean `{hint}`? (types: {})",
+                VEHICLE_TYPES.join(", ")
+            ),
         ));
     }
     let motion: VehicleMotion = cfg.parse_table(&prefix, motion_table)?;
@@ -337,9 +367,16 @@ fn vehicle_run(
             ))
         }
     };
-    let start = start.unwrap_or(if direction > 0.0 { deck.0 - lead } else { deck.1 + lead });
+    let start = start.unwrap_or(if direction > 0.0 {
+        deck.0 - lead
+    } else {
+        deck.1 + lead
+    });
     if !start.is_finite() {
-        return Err(cfg.key_error(&format!("{prefix}.start_x"), "must be a finite position [m]"));
+        return Err(cfg.key_error(
+            &format!("{prefix}.start_x"),
+            "must be a finite position [m]",
+        ));
     }
     // The trailing contact must reach the deck's far end after t = 0, else the
     // vehicle never loads the bridge.
@@ -355,7 +392,11 @@ fn vehicle_run(
             format!(
                 "this vehicle never meets the bridge: it starts at x = {start} m travelling {} \
                  and the deck spans [{}, {}] m; move it before the deck or reverse `direction`",
-                if direction > 0.0 { "forward (+x)" } else { "backward (−x)" },
+                if direction > 0.0 {
+                    "forward (+x)"
+                } else {
+                    "backward (−x)"
+                },
                 deck.0,
                 deck.1
             ),
@@ -394,7 +435,8 @@ fn vehicle_model(
         }
         "rigid-bar" => {
             let p: RigidBarParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
-            Vehicle::rigid_bar(p.mass, p.inertia, p.k1, p.k2, p.c1, p.c2, p.a1, p.a2).map_err(physical)
+            Vehicle::rigid_bar(p.mass, p.inertia, p.k1, p.k2, p.c1, p.c2, p.a1, p.a2)
+                .map_err(physical)
         }
         "quarter-car" => {
             let p: QuarterCarParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
@@ -405,7 +447,10 @@ fn vehicle_model(
             if kind == "half-car" && p.axles.len() != 2 {
                 return Err(cfg.key_error(
                     &format!("{prefix}.axles"),
-                    format!("a half car has 2 axles, {} given; use type = \"truck\" for more", p.axles.len()),
+                    format!(
+                        "a half car has 2 axles, {} given; use type = \"truck\" for more",
+                        p.axles.len()
+                    ),
                 ));
             }
             let axles: Vec<Axle> = p
@@ -450,7 +495,8 @@ fn vehicle_model(
                     ));
                 }
             }
-            let translational: Vec<bool> = p.dofs.iter().map(|d| !p.rotations.contains(d)).collect();
+            let translational: Vec<bool> =
+                p.dofs.iter().map(|d| !p.rotations.contains(d)).collect();
             let contacts = p
                 .contacts
                 .iter()
@@ -464,8 +510,16 @@ fn vehicle_model(
                     },
                 })
                 .collect();
-            Vehicle::general("custom", p.dofs, &translational, mass, damping, stiffness, contacts)
-                .map_err(physical)
+            Vehicle::general(
+                "custom",
+                p.dofs,
+                &translational,
+                mass,
+                damping,
+                stiffness,
+                contacts,
+            )
+            .map_err(physical)
         }
     }
 }
@@ -504,7 +558,10 @@ pub fn build_scenario(cfg: &LoadedConfig) -> Result<Scenario, ConfigError> {
     let s = &cfg.config.solver;
     let tail = check_non_negative(cfg, "solver.tail", s.tail)?;
     if s.record_every == 0 {
-        return Err(cfg.key_error("solver.record_every", "must be at least 1 (1 records every step)"));
+        return Err(cfg.key_error(
+            "solver.record_every",
+            "must be at least 1 (1 records every step)",
+        ));
     }
     let t_end = model.crossing_time + tail;
     let samples = 257;
@@ -513,7 +570,10 @@ pub fn build_scenario(cfg: &LoadedConfig) -> Result<Scenario, ConfigError> {
         TimeStep::Auto => AUTO_FRACTION * stability.dt_max,
         TimeStep::Fixed(dt) => {
             if !(dt.is_finite() && dt > 0.0) {
-                return Err(cfg.key_error("solver.dt", format!("{dt} s: must be a number of seconds > 0 or \"auto\"")));
+                return Err(cfg.key_error(
+                    "solver.dt",
+                    format!("{dt} s: must be a number of seconds > 0 or \"auto\""),
+                ));
             }
             if dt > stability.dt_max {
                 let e = SolverError::Unstable {

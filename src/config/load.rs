@@ -192,7 +192,9 @@ fn apply_override(table: &mut toml::Table, arg: &str) -> Result<String, ConfigEr
         .ok_or_else(|| bad("expected KEY=VALUE, e.g. --set vehicles.0.speed=20"))?;
     let key = key.trim();
     if key.is_empty() || key.split('.').any(str::is_empty) {
-        return Err(bad("empty key segment; keys look like bridge.modes or vehicles.0.speed"));
+        return Err(bad(
+            "empty key segment; keys look like bridge.modes or vehicles.0.speed",
+        ));
     }
     // A TOML literal (number, bool, string, array) or else a bare string.
     let value = format!("v = {raw}")
@@ -239,9 +241,9 @@ fn set_path(node: &mut toml::Value, parts: &[&str], value: toml::Value) -> Resul
                 .parse()
                 .map_err(|_| format!("`{part}` must be an array index (0, 1, …)"))?;
             let len = a.len();
-            let slot = a
-                .get_mut(idx)
-                .ok_or_else(|| format!("index {idx} is out of range: the array has {len} entries"))?;
+            let slot = a.get_mut(idx).ok_or_else(|| {
+                format!("index {idx} is out of range: the array has {len} entries")
+            })?;
             if rest.is_empty() {
                 *slot = value;
                 Ok(())

@@ -148,7 +148,11 @@ impl Vehicle {
         contacts: Vec<Contact>,
     ) -> Result<Self, VehicleError> {
         let n = dof_names.len();
-        for (name, m) in [("mass", &mass), ("damping", &damping), ("stiffness", &stiffness)] {
+        for (name, m) in [
+            ("mass", &mass),
+            ("damping", &damping),
+            ("stiffness", &stiffness),
+        ] {
             if m.nrows() != n || m.ncols() != n {
                 return Err(VehicleError::Shape(format!(
                     "{name} matrix is {}x{} but the vehicle has {n} dofs",
@@ -157,7 +161,9 @@ impl Vehicle {
                 )));
             }
             if m.iter().any(|v| !v.is_finite()) {
-                return Err(VehicleError::Shape(format!("{name} matrix has a non-finite entry")));
+                return Err(VehicleError::Shape(format!(
+                    "{name} matrix has a non-finite entry"
+                )));
             }
             let asym = (m - m.transpose()).amax();
             if asym > 1e-9 * m.amax().max(1e-300) {
@@ -178,7 +184,9 @@ impl Vehicle {
             ));
         }
         if contacts.is_empty() {
-            return Err(VehicleError::Shape("a vehicle needs at least one contact".into()));
+            return Err(VehicleError::Shape(
+                "a vehicle needs at least one contact".into(),
+            ));
         }
         for (i, c) in contacts.iter().enumerate() {
             finite(&format!("contacts.{i}.offset"), c.offset)?;
@@ -324,7 +332,9 @@ impl Vehicle {
         positive("body_mass", body_mass)?;
         positive("pitch_inertia", pitch_inertia)?;
         if axles.is_empty() {
-            return Err(VehicleError::Shape("a truck needs at least one axle".into()));
+            return Err(VehicleError::Shape(
+                "a truck needs at least one axle".into(),
+            ));
         }
         let n = 2 + axles.len();
         let mut mass = DMatrix::zeros(n, n);
@@ -363,7 +373,15 @@ impl Vehicle {
         }
         let mut translational = vec![true; n];
         translational[1] = false;
-        Self::general("truck", names, &translational, mass, damping, stiffness, contacts)
+        Self::general(
+            "truck",
+            names,
+            &translational,
+            mass,
+            damping,
+            stiffness,
+            contacts,
+        )
     }
 
     /// Number of dofs ndv.
@@ -459,8 +477,8 @@ mod tests {
     #[test]
     fn rigid_bar_loads_split_by_lever_arms() {
         // Example 1 (Table 1): the feet carry M g a2/(a1+a2) and M g a1/(a1+a2).
-        let v = Vehicle::rigid_bar(5.40247, 0.56825, 2.164e8, 1.803e8, 0.0, 0.0, 0.348, 0.371)
-            .unwrap();
+        let v =
+            Vehicle::rigid_bar(5.40247, 0.56825, 2.164e8, 1.803e8, 0.0, 0.0, 0.348, 0.371).unwrap();
         let w = 5.40247 * GRAVITY;
         let loads = v.static_wheel_loads();
         assert!((loads[0] - w * 0.371 / 0.719).abs() < 1e-9 * w);

@@ -80,7 +80,15 @@ pub fn execute(
             match CoupledStepper::new(&scenario.model.problem, scenario.dt) {
                 Ok(s) => Box::new(s),
                 Err(e) => {
-                    return fail(sink, &mut recorder, scenario, PeakTracker::default(), 0, e, opts)
+                    return fail(
+                        sink,
+                        &mut recorder,
+                        scenario,
+                        PeakTracker::default(),
+                        0,
+                        e,
+                        opts,
+                    )
                 }
             }
         }

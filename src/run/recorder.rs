@@ -127,16 +127,26 @@ impl Recorder {
         meta.insert("version".to_string(), env!("CARGO_PKG_VERSION").to_string());
         meta.insert("method".to_string(), scenario.method.name().to_string());
         meta.insert("dt".to_string(), format!("{:e}", scenario.dt));
-        meta.insert("dt_stable_limit".to_string(), format!("{:e}", scenario.stability.dt_max));
+        meta.insert(
+            "dt_stable_limit".to_string(),
+            format!("{:e}", scenario.stability.dt_max),
+        );
         meta.insert("steps".to_string(), scenario.steps.to_string());
-        meta.insert("modes".to_string(), scenario.model.problem.mode_count().to_string());
+        meta.insert(
+            "modes".to_string(),
+            scenario.model.problem.mode_count().to_string(),
+        );
         meta.insert(
             "vehicles".to_string(),
             scenario.model.vehicle_kinds.join(","),
         );
         meta.insert("config".to_string(), loaded.resolved_toml.clone());
         sink.write_metadata("vbi.run", &meta)?;
-        sink.attach("config.toml", "application/toml", loaded.resolved_toml.as_bytes())
+        sink.attach(
+            "config.toml",
+            "application/toml",
+            loaded.resolved_toml.as_bytes(),
+        )
     }
 
     /// Writes every per-step channel for one snapshot.
@@ -157,10 +167,16 @@ impl Recorder {
         self.modal.q_dot.copy_from_slice(&snap.q_dot);
         self.modal.q_ddot.copy_from_slice(&snap.q_ddot);
         sink.write(self.modal_ch, t, &self.modal)?;
-        for (vc, run) in self.vehicles.iter_mut().zip(&scenario.model.problem.traffic) {
+        for (vc, run) in self
+            .vehicles
+            .iter_mut()
+            .zip(&scenario.model.problem.traffic)
+        {
             vc.state.z.copy_from_slice(&snap.z[vc.dofs.clone()]);
             vc.state.z_dot.copy_from_slice(&snap.z_dot[vc.dofs.clone()]);
-            vc.state.z_ddot.copy_from_slice(&snap.z_ddot[vc.dofs.clone()]);
+            vc.state
+                .z_ddot
+                .copy_from_slice(&snap.z_ddot[vc.dofs.clone()]);
             vc.state.position = run.start + run.velocity * snap.time;
             sink.write(vc.state_ch, t, &vc.state)?;
             for (wheel, c) in vc.contacts.wheels.iter_mut().zip(vc.wheels.clone()) {

@@ -9,6 +9,9 @@
 //! m×m system per step (m = damped tyres), so no global matrix is ever formed or
 //! factorised, and the scheme stays second order with damping.
 
+// Index loops mirror the equations and walk several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use crate::model::ShapeSample;
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
@@ -228,7 +231,12 @@ impl<'a> CoupledStepper<'a> {
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             res[o..o + k].copy_from_slice(&vb.gravity);
-            mat_vec_add(&vb.stiffness, &self.d_curr[o..o + k], &mut res[o..o + k], -1.0);
+            mat_vec_add(
+                &vb.stiffness,
+                &self.d_curr[o..o + k],
+                &mut res[o..o + k],
+                -1.0,
+            );
         }
         for (ci, c) in self.contacts.iter().enumerate() {
             let psi = &self.psi[ci * r..(ci + 1) * r];
@@ -286,7 +294,9 @@ impl<'a> CoupledStepper<'a> {
                 &mut self.psi[ci * r..(ci + 1) * r],
                 &mut self.dpsi[ci * r..(ci + 1) * r],
             );
-            self.problem.modal.contact_vector_into(&self.shape, psi, dpsi);
+            self.problem
+                .modal
+                .contact_vector_into(&self.shape, psi, dpsi);
             let (rough, slope) = self.problem.roughness.eval(x);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
@@ -425,8 +435,7 @@ impl<'a> CoupledStepper<'a> {
         snap.time = t;
         snap.step = self.step;
         let vel = |i: usize| (self.d_next[i] - self.d_prev[i]) / (2.0 * dt);
-        let acc =
-            |i: usize| (self.d_next[i] - 2.0 * self.d_curr[i] + self.d_prev[i]) / (dt * dt);
+        let acc = |i: usize| (self.d_next[i] - 2.0 * self.d_curr[i] + self.d_prev[i]) / (dt * dt);
         for j in 0..r {
             snap.q[j] = self.d_curr[j];
             snap.q_dot[j] = vel(j);

@@ -2,8 +2,8 @@
 //! [`problem::Snapshot`]; recorders elsewhere turn it into channels.
 
 pub mod coupled;
-pub mod problem;
 pub mod probe;
+pub mod problem;
 pub mod stability;
 
 use thiserror::Error;

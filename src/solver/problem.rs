@@ -113,7 +113,9 @@ impl Problem {
             let ndv = run.vehicle.dof_count();
             for (ci, c) in run.vehicle.contacts.iter().enumerate() {
                 let (ell, kt, ct, load, is_tyre) = match &c.law {
-                    ContactLaw::Tyre { ell, kt, ct } => (ell.iter().copied().collect(), *kt, *ct, 0.0, true),
+                    ContactLaw::Tyre { ell, kt, ct } => {
+                        (ell.iter().copied().collect(), *kt, *ct, 0.0, true)
+                    }
                     ContactLaw::Force { load } => (Vec::new(), 0.0, 0.0, *load, false),
                 };
                 out.push(ContactRef {

@@ -72,7 +72,9 @@ pub fn stability_limit(problem: &Problem, t_end: f64, samples: usize) -> Stabili
                 let x = run.contact_x(ci, t);
                 let y = run.contact_y(ci);
                 problem.deck.shape_at_into(x, y, &mut shape);
-                problem.modal.contact_vector_into(&shape, &mut psi, &mut dpsi);
+                problem
+                    .modal
+                    .contact_vector_into(&shape, &mut psi, &mut dpsi);
                 let mut g = DVector::zeros(n);
                 g.rows_mut(0, r).copy_from_slice(&psi);
                 let o = r + offsets[vi];

@@ -6,7 +6,9 @@ use vbi::config::{LoadedConfig, Scenario};
 
 /// Path of a shipped config.
 pub fn config_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("configs")
+        .join(name)
 }
 
 /// A scratch directory unique to `test`.
