@@ -16,12 +16,13 @@ use crate::solver::SolverError;
 use nalgebra::{DMatrix, DVector};
 
 /// Vehicle types and the keys each takes besides the motion keys.
-const VEHICLE_TYPES: [&str; 6] = [
+const VEHICLE_TYPES: [&str; 7] = [
     "moving-force",
     "quarter-car",
     "rigid-bar",
     "half-car",
     "truck",
+    "car-7dof",
     "custom",
 ];
 
@@ -61,7 +62,7 @@ pub struct Scenario {
     pub tail: f64,
 }
 
-fn check_positive(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigError> {
+pub(super) fn check_positive(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -72,7 +73,7 @@ fn check_positive(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigEr
     }
 }
 
-fn check_non_negative(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigError> {
+pub(super) fn check_non_negative(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
@@ -85,16 +86,22 @@ fn check_non_negative(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, Conf
 
 /// Builds the physical model of a loaded config.
 pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
-    let b = &cfg.config.bridge;
-    if b.kind != "beam" {
-        return Err(cfg.key_error(
-            "bridge.type",
-            format!(
-                "unknown bridge type `{}`; the available type is `beam`",
-                b.kind
-            ),
-        ));
+    let kind = cfg.config.bridge.get("type").map_or(Some("beam"), |v| v.as_str());
+    match kind {
+        Some("beam") => {}
+        Some("plate") => return super::plate::build_plate_model(cfg),
+        _ => {
+            return Err(cfg.key_error(
+                "bridge.type",
+                format!(
+                    "unknown bridge type {}; the available types are `beam` and `plate`",
+                    kind.map_or_else(|| "(not a string)".into(), |k| format!("`{k}`"))
+                ),
+            ))
+        }
     }
+    let b: BridgeConfig = cfg.parse_table("bridge", cfg.config.bridge.clone())?;
+    let b = &b;
     if b.spans.is_empty() {
         return Err(cfg.key_error(
             "bridge.spans",
@@ -172,7 +179,7 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let (k, m) = beam.stiffness_and_mass();
     let modal = ModalBasis::compute(&k, &m, b.modes)
         .map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
-    let two_xi_omega = modal_damping(cfg, &modal)?;
+    let two_xi_omega = modal_damping(cfg, b.damping.as_ref(), &modal)?;
     let length = beam.length();
     let probe_x = match b.probe_x {
         Some(x) if !(0.0..=length).contains(&x) || !x.is_finite() => {
@@ -247,9 +254,13 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     })
 }
 
-fn modal_damping(cfg: &LoadedConfig, modal: &ModalBasis) -> Result<Vec<f64>, ConfigError> {
+pub(super) fn modal_damping(
+    cfg: &LoadedConfig,
+    damping: Option<&DampingConfig>,
+    modal: &ModalBasis,
+) -> Result<Vec<f64>, ConfigError> {
     let omega = modal.omega();
-    let Some(d) = &cfg.config.bridge.damping else {
+    let Some(d) = damping else {
         return Ok(vec![0.0; omega.len()]);
     };
     match (d.ratio, d.modes, d.ratios) {
@@ -287,7 +298,7 @@ fn modal_damping(cfg: &LoadedConfig, modal: &ModalBasis) -> Result<Vec<f64>, Con
     }
 }
 
-fn vehicle_run(
+pub(super) fn vehicle_run(
     cfg: &LoadedConfig,
     i: usize,
     mut table: toml::Table,
@@ -469,6 +480,10 @@ fn vehicle_model(
             v.kind = kind.to_string();
             Ok(v)
         }
+        "car-7dof" => {
+            let p: Car7DofParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
+            Vehicle::car_7dof(&super::plate::car_7dof_params(cfg, prefix, &p)?).map_err(physical)
+        }
         _ => {
             let p: CustomParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             let n = p.dofs.len();
@@ -524,7 +539,7 @@ fn vehicle_model(
     }
 }
 
-fn roughness(
+pub(super) fn roughness(
     cfg: &LoadedConfig,
     problem: &Problem,
     crossing_time: f64,

@@ -157,21 +157,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedConfig, ConfigErr
 fn placeholder_config() -> Config {
     Config {
         name: None,
-        bridge: super::schema::BridgeConfig {
-            kind: String::new(),
-            spans: vec![],
-            elements_per_span: 0,
-            supports: None,
-            modes: 0,
-            e: None,
-            i: None,
-            ei: None,
-            rho: None,
-            area: None,
-            mass_per_length: None,
-            probe_x: None,
-            damping: None,
-        },
+        bridge: toml::Table::new(),
         vehicles: vec![],
         roughness: None,
         solver: Default::default(),

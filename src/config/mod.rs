@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod load;
+pub mod plate;
 pub mod schema;
 
 pub use build::{build_model, build_scenario, Model, Scenario};

@@ -10,8 +10,9 @@ pub struct Config {
     /// Optional title, recorded in the metadata.
     #[serde(default)]
     pub name: Option<String>,
-    /// The bridge.
-    pub bridge: BridgeConfig,
+    /// The bridge, checked against its `type` in [`super::build`]:
+    /// [`BridgeConfig`] for `beam` (the default), [`PlateBridgeConfig`] for `plate`.
+    pub bridge: toml::Table,
     /// One table per vehicle (`[[vehicles]]`); each is checked against its `type`.
     pub vehicles: Vec<toml::Table>,
     /// Deck roughness; absent means a smooth deck.
@@ -339,4 +340,125 @@ pub struct CustomParams {
     pub stiffness: Vec<Vec<f64>>,
     /// Contacts.
     pub contacts: Vec<CustomContact>,
+}
+
+// ---- plate deck and seven-dof car (issue 5) ----
+
+/// `[bridge] type = "plate"`: a rectangular Kirchhoff plate deck of BFS
+/// elements, x ∈ [0, L] along the bridge, y ∈ [−b/2, b/2] across it.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateBridgeConfig {
+    /// `plate`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Length L along x [m].
+    pub length: f64,
+    /// Width b along y [m].
+    pub width: f64,
+    /// Thickness h [m].
+    pub thickness: f64,
+    /// Young's modulus E [Pa].
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Poisson's ratio ν [-].
+    pub nu: f64,
+    /// Density ρ [kg/m³].
+    pub rho: f64,
+    /// Elements along x (default 10, the seed's Example 2 mesh).
+    #[serde(default = "default_plate_elements_x")]
+    pub elements_x: usize,
+    /// Elements along y (default 4).
+    #[serde(default = "default_plate_elements_y")]
+    pub elements_y: usize,
+    /// Number of modes r kept in the modal basis.
+    pub modes: usize,
+    /// Edge supports; default simply supported at x = 0 and x = L, free sides.
+    #[serde(default)]
+    pub supports: PlateSupportsConfig,
+    /// Probe point x [m] (`/bridge/midspan`); default L/2.
+    #[serde(default)]
+    pub probe_x: Option<f64>,
+    /// Probe point y [m]; default 0 (the centre line).
+    #[serde(default)]
+    pub probe_y: Option<f64>,
+    /// Modal damping; absent means undamped.
+    #[serde(default)]
+    pub damping: Option<DampingConfig>,
+}
+
+fn default_plate_elements_x() -> usize {
+    10
+}
+
+fn default_plate_elements_y() -> usize {
+    4
+}
+
+/// `supports = { start, end, left, right }`: `simple`, `clamped` or `free`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateSupportsConfig {
+    /// Edge x = 0 (default simple).
+    #[serde(default = "simple_edge")]
+    pub start: crate::model::plate::EdgeSupport,
+    /// Edge x = L (default simple).
+    #[serde(default = "simple_edge")]
+    pub end: crate::model::plate::EdgeSupport,
+    /// Edge y = +b/2 (default free).
+    #[serde(default = "free_edge")]
+    pub left: crate::model::plate::EdgeSupport,
+    /// Edge y = −b/2 (default free).
+    #[serde(default = "free_edge")]
+    pub right: crate::model::plate::EdgeSupport,
+}
+
+impl Default for PlateSupportsConfig {
+    fn default() -> Self {
+        Self {
+            start: simple_edge(),
+            end: simple_edge(),
+            left: free_edge(),
+            right: free_edge(),
+        }
+    }
+}
+
+fn simple_edge() -> crate::model::plate::EdgeSupport {
+    crate::model::plate::EdgeSupport::Simple
+}
+
+fn free_edge() -> crate::model::plate::EdgeSupport {
+    crate::model::plate::EdgeSupport::Free
+}
+
+/// `type = "car-7dof"` (seed Figure 2, Table 4): body in bounce, pitch, roll
+/// on four wheels at (+front, ±track/2) and (−rear, ±track/2). Per-wheel
+/// arrays are in the order 1 front-left, 2 rear-left, 3 front-right,
+/// 4 rear-right.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Car7DofParams {
+    /// Body (sprung) mass M_v [kg].
+    pub body_mass: f64,
+    /// Pitch inertia I_θ [kg m²].
+    pub pitch_inertia: f64,
+    /// Roll inertia I_α [kg m²].
+    pub roll_inertia: f64,
+    /// Front axle distance ahead of the centre of mass [m].
+    pub front: f64,
+    /// Rear axle distance behind the centre of mass [m].
+    pub rear: f64,
+    /// Track: lateral distance between left and right wheels [m].
+    pub track: f64,
+    /// Unsprung masses [kg].
+    pub wheel_mass: [f64; 4],
+    /// Suspension stiffness [N/m] and damping [N s/m].
+    pub ks: [f64; 4],
+    #[serde(default)]
+    pub cs: [f64; 4],
+    /// Tyre stiffness [N/m] and damping [N s/m].
+    pub kt: [f64; 4],
+    #[serde(default)]
+    pub ct: [f64; 4],
 }

@@ -3,6 +3,7 @@
 
 pub mod beam;
 pub mod modal;
+pub mod plate;
 pub mod roughness;
 pub mod vehicle;
 

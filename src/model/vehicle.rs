@@ -10,6 +10,9 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
+mod car7;
+pub use car7::{Car7Dof, Corner};
+
 /// Standard gravity g [m/s²] used by all presets.
 pub const GRAVITY: f64 = 9.81;
 

@@ -1,0 +1,124 @@
+//! The plate as a [`Deck`]: the element under a point (x, y) from the
+//! uniform grid in O(1) (two divisions, no search, no allocation), that
+//! element's own BFS shape functions for ψ and ∂ψ/∂x (FORMULATION.md eq. 12),
+//! and the full-stiffness static influence of a probe point (Maxwell–Betti),
+//! the reference of the impact factor.
+
+use faer::linalg::solvers::{LltError, Solve};
+use faer::{Mat, Side};
+
+use super::element::ELEMENT_DOFS;
+use super::{PlateError, PlateModel};
+use crate::model::{Deck, ShapeSample};
+
+impl PlateModel {
+    /// The element (ex, ey) containing (x, y) and the local coordinates
+    /// (ξ, η) ∈ [0, 1]² there; `None` off the deck or for non-finite input.
+    /// On an interior element edge the element with the lower index is taken
+    /// (any choice is right: the interpolation is C¹).
+    pub fn locate(&self, x: f64, y: f64) -> Option<(usize, usize, f64, f64)> {
+        let (nx, ny) = self.elements();
+        let half = 0.5 * self.width();
+        if !((0.0..=self.length()).contains(&x) && (-half..=half).contains(&y)) {
+            return None;
+        }
+        let el = self.element();
+        let (sx, sy) = (x / el.hx, (y + half) / el.hy);
+        // ceil − 1 puts a point on an interior edge in the lower element;
+        // the clamps take the deck's own boundary into the first/last one.
+        let ex = (sx.ceil() as usize).saturating_sub(1).min(nx - 1);
+        let ey = (sy.ceil() as usize).saturating_sub(1).min(ny - 1);
+        let xi = (sx - ex as f64).clamp(0.0, 1.0);
+        let eta = (sy - ey as f64).clamp(0.0, 1.0);
+        Some((ex, ey, xi, eta))
+    }
+
+    /// Fills `out` with the vertical-displacement interpolation at (x, y)
+    /// \[m\]: the free dofs of the element there with their BFS values N_k and
+    /// slopes ∂N_k/∂x. Returns `false` with `out.len = 0` off the deck.
+    /// Allocates nothing.
+    pub fn shape_at_into(&self, x: f64, y: f64, out: &mut ShapeSample) -> bool {
+        out.clear();
+        let Some((ex, ey, xi, eta)) = self.locate(x, y) else {
+            return false;
+        };
+        let (n, dn_dx) = self.element().shape(xi, eta);
+        let dofs = self.element_dofs(ex, ey);
+        for k in 0..ELEMENT_DOFS {
+            if let Some(d) = dofs[k] {
+                out.push(d, n[k], dn_dx[k]);
+            }
+        }
+        true
+    }
+
+    /// The static influence surface of the deflection at (x_probe, y_probe):
+    /// one Cholesky solve `K_b u = N(probe)` on the full free-dof stiffness,
+    /// so that by Maxwell–Betti reciprocity `w(probe) = −N(load)ᵀ u` for a
+    /// unit downward force anywhere on the deck.
+    pub fn static_influence(&self, x: f64, y: f64) -> Result<PlateInfluence, PlateError> {
+        let mut sample = ShapeSample::EMPTY;
+        if !self.shape_at_into(x, y, &mut sample) {
+            return Err(PlateError::ProbeOffDeck {
+                x,
+                y,
+                length: self.length(),
+                half_width: 0.5 * self.width(),
+            });
+        }
+        let (k, _) = self.stiffness_and_mass();
+        let llt = k.llt(Side::Lower).map_err(
+            |LltError::NonPositivePivot { index }| PlateError::NotPositiveDefinite { pivot: index },
+        )?;
+        let n = self.free_dof_count();
+        let mut rhs = Mat::<f64>::zeros(n, 1);
+        for k in 0..sample.len {
+            rhs[(sample.dof[k], 0)] += sample.n[k];
+        }
+        llt.solve_in_place(rhs.as_mut());
+        Ok(PlateInfluence {
+            x,
+            y,
+            u: (0..n).map(|i| rhs[(i, 0)]).collect(),
+        })
+    }
+}
+
+impl Deck for PlateModel {
+    fn shape_at_into(&self, x: f64, y: f64, out: &mut ShapeSample) -> bool {
+        PlateModel::shape_at_into(self, x, y, out)
+    }
+    fn x_range(&self) -> (f64, f64) {
+        (0.0, self.length())
+    }
+}
+
+/// The static influence surface of one probe point, from
+/// [`PlateModel::static_influence`].
+#[derive(Clone, Debug)]
+pub struct PlateInfluence {
+    x: f64,
+    y: f64,
+    /// `u = K_b⁻¹ N(probe)` on the free dofs [m/N].
+    u: Vec<f64>,
+}
+
+impl PlateInfluence {
+    /// The probe point (x, y) \[m\].
+    pub fn probe(&self) -> (f64, f64) {
+        (self.x, self.y)
+    }
+
+    /// Deflection at the probe [m, up positive] caused by a unit downward
+    /// force [1 N] at (x, y) \[m\]; zero off the deck. `plate` must be the
+    /// model this surface was computed from. Allocates nothing.
+    pub fn deflection_at(&self, plate: &PlateModel, x: f64, y: f64) -> f64 {
+        let mut sample = ShapeSample::EMPTY;
+        if !plate.shape_at_into(x, y, &mut sample) {
+            return 0.0;
+        }
+        -(0..sample.len)
+            .map(|k| sample.n[k] * self.u.get(sample.dof[k]).copied().unwrap_or(0.0))
+            .sum::<f64>()
+    }
+}
