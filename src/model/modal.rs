@@ -10,7 +10,7 @@ use faer::linalg::solvers::{LltError, SelfAdjointEigen};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::{Mat, Par, Side};
+use faer::{Mat, MatRef, Par, Side};
 
 use super::ShapeSample;
 
@@ -159,19 +159,40 @@ impl ModalBasis {
         let mut phi = evd.U().subcols(0, r).to_owned();
         solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
 
-        let mut phi_rows = vec![0.0; n * r];
-        for j in 0..r {
-            let col = phi.col(j);
-            let peak = (0..n).map(|i| col[i].abs()).fold(0.0, f64::max);
-            let lead = (0..n)
-                .find(|&i| col[i].abs() >= (1.0 - 1e-8) * peak)
-                .unwrap_or(0);
-            let sign = if col[lead] < 0.0 { -1.0 } else { 1.0 };
-            for i in 0..n {
-                phi_rows[i * r + j] = sign * col[i];
+        let phi_rows = sign_fixed_rows(phi.as_ref());
+        Ok(Self { omega, phi_rows, r })
+    }
+
+    /// A basis from modes solved elsewhere (e.g. a reduction better
+    /// conditioned for a given element's mass matrix): `omega` [rad/s]
+    /// ascending, finite and positive, and the columns of `phi` (N × r)
+    /// mass-normalised, `φ_jᵀ M φ_j = 1`, which the caller guarantees. Signs
+    /// are fixed as in [`Self::compute`].
+    pub fn from_mass_normalised(omega: Vec<f64>, phi: MatRef<'_, f64>) -> Result<Self, ModalError> {
+        let r = omega.len();
+        if r == 0 {
+            return Err(ModalError::NoModes);
+        }
+        if phi.ncols() != r || phi.nrows() < r {
+            return Err(ModalError::TooManyModes {
+                requested: r,
+                available: phi.nrows().min(phi.ncols()),
+            });
+        }
+        for (j, w) in omega.iter().enumerate() {
+            let ascending = j == 0 || *w >= omega[j - 1];
+            if !(w.is_finite() && *w > 0.0 && ascending) {
+                return Err(ModalError::NonPositiveEigenvalue {
+                    mode: j,
+                    omega_squared: w * w,
+                });
             }
         }
-        Ok(Self { omega, phi_rows, r })
+        Ok(Self {
+            phi_rows: sign_fixed_rows(phi),
+            omega,
+            r,
+        })
     }
 
     /// Circular frequencies ω_j [rad/s], ascending.
@@ -311,6 +332,25 @@ impl From<RayleighDamping> for ModalDamping {
     fn from(r: RayleighDamping) -> Self {
         Self::Rayleigh { a0: r.a0, a1: r.a1 }
     }
+}
+
+/// Φ row-major with each mode's largest-magnitude component (the first
+/// within 1e-8 relative of the largest) made positive, for determinism.
+fn sign_fixed_rows(phi: MatRef<'_, f64>) -> Vec<f64> {
+    let (n, r) = (phi.nrows(), phi.ncols());
+    let mut phi_rows = vec![0.0; n * r];
+    for j in 0..r {
+        let col = phi.col(j);
+        let peak = (0..n).map(|i| col[i].abs()).fold(0.0, f64::max);
+        let lead = (0..n)
+            .find(|&i| col[i].abs() >= (1.0 - 1e-8) * peak)
+            .unwrap_or(0);
+        let sign = if col[lead] < 0.0 { -1.0 } else { 1.0 };
+        for i in 0..n {
+            phi_rows[i * r + j] = sign * col[i];
+        }
+    }
+    phi_rows
 }
 
 fn check_ratio(xi: f64) -> Result<(), ModalError> {

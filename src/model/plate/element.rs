@@ -109,6 +109,21 @@ fn split(k: usize) -> (usize, usize) {
     (2 * ex + tx, 2 * ey + ty)
 }
 
+/// An element matrix from its entry for the 1-D index pairs of p and q,
+/// evaluated on the upper triangle and mirrored, so that it is symmetric to
+/// the last bit (the 1-D quadrature sums are not, by rounding).
+fn symmetric(entry: impl Fn((usize, usize), (usize, usize)) -> f64) -> ElementMatrix {
+    let mut out = [[0.0; ELEMENT_DOFS]; ELEMENT_DOFS];
+    for p in 0..ELEMENT_DOFS {
+        for q in p..ELEMENT_DOFS {
+            let v = entry(split(p), split(q));
+            out[p][q] = v;
+            out[q][p] = v;
+        }
+    }
+    out
+}
+
 /// One BFS element of size `hx` × `hy` \[m\] (all elements of a uniform mesh
 /// share it).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -131,34 +146,19 @@ impl BfsElement {
     /// with p = (a, b), q = (c, d) the 1-D index pairs (module docs).
     pub fn stiffness(&self, d: f64, nu: f64) -> ElementMatrix {
         let (ix, iy) = (Integrals1d::new(self.hx), Integrals1d::new(self.hy));
-        let mut k = [[0.0; ELEMENT_DOFS]; ELEMENT_DOFS];
-        for (p, row) in k.iter_mut().enumerate() {
-            let (a, b) = split(p);
-            for (q, kpq) in row.iter_mut().enumerate() {
-                let (c, e) = split(q);
-                *kpq = d
-                    * (ix.curv[a][c] * iy.mass[b][e]
-                        + ix.mass[a][c] * iy.curv[b][e]
-                        + nu * (ix.mixed[a][c] * iy.mixed[e][b] + ix.mixed[c][a] * iy.mixed[b][e])
-                        + 2.0 * (1.0 - nu) * ix.slope[a][c] * iy.slope[b][e]);
-            }
-        }
-        k
+        symmetric(|(a, b), (c, e)| {
+            d * (ix.curv[a][c] * iy.mass[b][e]
+                + ix.mass[a][c] * iy.curv[b][e]
+                + nu * (ix.mixed[a][c] * iy.mixed[e][b] + ix.mixed[c][a] * iy.mixed[b][e])
+                + 2.0 * (1.0 - nu) * ix.slope[a][c] * iy.slope[b][e])
+        })
     }
 
     /// Consistent mass `M_e = ρh ∫ N Nᵀ dA` [kg …] for mass per area
     /// `rho_h` = ρh [kg/m²].
     pub fn mass(&self, rho_h: f64) -> ElementMatrix {
         let (ix, iy) = (Integrals1d::new(self.hx), Integrals1d::new(self.hy));
-        let mut m = [[0.0; ELEMENT_DOFS]; ELEMENT_DOFS];
-        for (p, row) in m.iter_mut().enumerate() {
-            let (a, b) = split(p);
-            for (q, mpq) in row.iter_mut().enumerate() {
-                let (c, e) = split(q);
-                *mpq = rho_h * ix.mass[a][c] * iy.mass[b][e];
-            }
-        }
-        m
+        symmetric(|(a, b), (c, e)| rho_h * ix.mass[a][c] * iy.mass[b][e])
     }
 
     /// Shape functions at local coordinates ξ = (x − x₀)/hx, η = (y − y₀)/hy

@@ -11,7 +11,6 @@ use serde::Deserialize;
 
 use super::element::{BfsElement, ElementMatrix, ELEMENT_DOFS, NODE_CORNERS, NODE_DOFS};
 use super::PlateError;
-use crate::model::modal::{ModalBasis, ModalError};
 
 /// Material and thickness of a homogeneous isotropic plate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -271,13 +270,6 @@ impl PlateModel {
             }
         }
         (k, m)
-    }
-
-    /// The lowest `r` mass-normalised modes (dense generalized eigen,
-    /// [`ModalBasis::compute`]).
-    pub fn modes(&self, r: usize) -> Result<ModalBasis, ModalError> {
-        let (k, m) = self.stiffness_and_mass();
-        ModalBasis::compute(&k, &m, r)
     }
 }
 

@@ -6,11 +6,12 @@
 //! Coordinates: x ∈ [0, L] along the bridge, y ∈ [−b/2, b/2] across it, so
 //! the centre line (a vehicle's default lane y = 0) runs down the middle;
 //! w is vertical, up positive. The model knows nothing of modes beyond handing
-//! dense `K_b`, `M_b` to [`crate::model::modal::ModalBasis`], nor of vehicles.
+//! dense `K_b`, `M_b` to its eigen reduction ([`modes`]), nor of vehicles.
 
 pub mod deck;
 pub mod element;
 pub mod mesh;
+pub mod modes;
 
 pub use deck::PlateInfluence;
 pub use element::BfsElement;
@@ -58,6 +59,9 @@ pub enum PlateError {
         /// Index of the failing pivot (free-dof numbering).
         pivot: usize,
     },
+    /// The eigen solution failed.
+    #[error(transparent)]
+    Modal(#[from] crate::model::modal::ModalError),
     /// A probe point lies off the deck.
     #[error("probe at (x, y) = ({x}, {y}) m lies off the deck [0, {length}] × [−{half_width}, {half_width}] m")]
     ProbeOffDeck {

@@ -1,0 +1,405 @@
+//! The BFS plate deck against closed forms: Lévy frequencies (two opposite
+//! edges simply supported, the others free) and their convergence, Navier
+//! frequencies and static deflection (all edges simply supported), the
+//! element's rigid modes and patch test, SPD assembled matrices, ψ against
+//! the mode shapes, and the static influence surface (Maxwell–Betti).
+
+use faer::linalg::solvers::SelfAdjointEigen;
+use faer::{Mat, Side};
+use std::f64::consts::PI;
+use vbi::model::plate::element::{ELEMENT_DOFS, NODE_CORNERS, NODE_DOFS};
+use vbi::model::plate::{
+    BfsElement, EdgeSupport, PlateEdges, PlateError, PlateModel, PlateSection,
+};
+use vbi::model::ShapeSample;
+
+/// Example 2's plate (seed Figure 12) with the corrected density 350 kg/m³.
+const L: f64 = 80.0;
+const B: f64 = 8.0;
+const SECTION: PlateSection = PlateSection {
+    e: 3.0e10,
+    nu: 0.2,
+    thickness: 0.8,
+    density: 350.0,
+};
+
+fn example2_plate(nx: usize, ny: usize) -> PlateModel {
+    PlateModel::new(L, B, nx, ny, SECTION, PlateEdges::default()).unwrap()
+}
+
+// ---- Lévy closed form: w = Y(y) sin(αx), α = mπ/a, simply supported at
+// x = 0, a and free at y = ±c (c = b/2). With k² = ω √(ρh/D), Y combines
+// cosh(r y), r² = α² + k², and a second function of p = α² − k² (cosh if
+// p > 0, cos if p < 0); the free-edge conditions Y″ − να²Y = 0 and
+// Y‴ − (2 − ν)α²Y′ = 0 at y = c give a 2×2 determinant per symmetry.
+
+/// S(c) = sinh(√p c)/√p (or sin(√−p c)/√−p, or c): entire in p.
+fn s_fn(p: f64, c: f64) -> f64 {
+    if p > 0.0 {
+        (p.sqrt() * c).sinh() / p.sqrt()
+    } else if p < 0.0 {
+        ((-p).sqrt() * c).sin() / (-p).sqrt()
+    } else {
+        c
+    }
+}
+
+/// C(c) = cosh(√p c) (or cos(√−p c)); C′ = p S, S′ = C.
+fn c_fn(p: f64, c: f64) -> f64 {
+    if p >= 0.0 {
+        (p.sqrt() * c).cosh()
+    } else {
+        ((-p).sqrt() * c).cos()
+    }
+}
+
+/// The 2×2 free-edge matrix [[moment], [shear]] for wavenumber k, order α,
+/// symmetric (`sym`) or antisymmetric in y.
+fn levy_matrix(k: f64, alpha: f64, nu: f64, c: f64, sym: bool) -> [[f64; 2]; 2] {
+    let a2 = alpha * alpha;
+    let r1 = (a2 + k * k).sqrt();
+    let p = a2 - k * k;
+    let (m1, m2) = (r1 * r1 - nu * a2, p - nu * a2);
+    let (v1, v2) = (r1 * (r1 * r1 - (2.0 - nu) * a2), p - (2.0 - nu) * a2);
+    let (ch, sh) = ((r1 * c).cosh(), (r1 * c).sinh());
+    if sym {
+        [[m1 * ch, m2 * c_fn(p, c)], [v1 * sh, v2 * p * s_fn(p, c)]]
+    } else {
+        [[m1 * sh, m2 * s_fn(p, c)], [v1 * ch, v2 * c_fn(p, c)]]
+    }
+}
+
+fn levy_det(k: f64, alpha: f64, nu: f64, c: f64, sym: bool) -> f64 {
+    let m = levy_matrix(k, alpha, nu, c, sym);
+    m[0][0] * m[1][1] - m[0][1] * m[1][0]
+}
+
+/// One Lévy mode: order m, symmetry and wavenumber k [1/m].
+#[derive(Clone, Copy, Debug)]
+struct LevyMode {
+    m: usize,
+    sym: bool,
+    k: f64,
+}
+
+/// All Lévy modes with k ≤ k_max, ascending, by a sign scan of each
+/// determinant and bisection.
+fn levy_modes(a: f64, b: f64, nu: f64, k_max: f64) -> Vec<LevyMode> {
+    let c = 0.5 * b;
+    let mut out = Vec::new();
+    let m_max = (1.2 * k_max * a / PI).ceil() as usize + 1;
+    for m in 1..=m_max {
+        let alpha = m as f64 * PI / a;
+        for sym in [true, false] {
+            let f = |k: f64| levy_det(k, alpha, nu, c, sym);
+            let steps = 20_000;
+            // k = 0 makes the two solutions coincide (a trivial root): start past it.
+            let mut k0 = 1e-6 * k_max;
+            let mut f0 = f(k0);
+            for s in 1..=steps {
+                let k1 = k_max * s as f64 / steps as f64;
+                let f1 = f(k1);
+                if f0 == 0.0 || f0.signum() != f1.signum() {
+                    let (mut lo, mut hi) = (k0, k1);
+                    for _ in 0..100 {
+                        let mid = 0.5 * (lo + hi);
+                        if f(lo).signum() == f(mid).signum() {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    out.push(LevyMode { m, sym, k: 0.5 * (lo + hi) });
+                }
+                (k0, f0) = (k1, f1);
+            }
+        }
+    }
+    out.sort_by(|p, q| p.k.total_cmp(&q.k));
+    out
+}
+
+/// Lévy ω [rad/s] of wavenumber k: ω = k² √(D/ρh).
+fn levy_omega(k: f64) -> f64 {
+    k * k * (SECTION.flexural_rigidity() / SECTION.mass_per_area()).sqrt()
+}
+
+/// The mode shape φ(x, y) = sin(αx) Y(y) (unnormalised) and its x slope.
+fn levy_shape(mode: LevyMode, a: f64, b: f64, nu: f64, x: f64, y: f64) -> (f64, f64) {
+    let (alpha, c) = (mode.m as f64 * PI / a, 0.5 * b);
+    let mat = levy_matrix(mode.k, alpha, nu, c, mode.sym);
+    // Null vector of the (singular) moment row: A m01 − B m00 = 0.
+    let (ca, cb) = (mat[0][1], -mat[0][0]);
+    let r1 = (alpha * alpha + mode.k * mode.k).sqrt();
+    let p = alpha * alpha - mode.k * mode.k;
+    let yy = if mode.sym {
+        ca * (r1 * y).cosh() + cb * c_fn(p, y)
+    } else {
+        ca * (r1 * y).sinh() + cb * s_fn(p, y)
+    };
+    ((alpha * x).sin() * yy, alpha * (alpha * x).cos() * yy)
+}
+
+#[test]
+fn frequencies_converge_to_levy_from_above() {
+    let meshes = [(10, 4), (14, 6), (20, 8)];
+    let r = 20;
+    let modes: Vec<_> = meshes
+        .iter()
+        .map(|&(nx, ny)| example2_plate(nx, ny).modes(r).unwrap())
+        .collect();
+    // Cut-off wavenumber: 1.5 × the finest mesh's 20th mode.
+    let k_max = 1.5 * (modes[2].omega()[r - 1] / levy_omega(1.0)).sqrt();
+    let levy = levy_modes(L, B, SECTION.nu, k_max);
+    assert!(levy.len() >= r, "only {} Lévy roots found", levy.len());
+    println!("mode  m sym   Lévy f [Hz]   rel. error 10×4    14×6      20×8    order p");
+    let mut errors = vec![[0.0; 3]; r];
+    for j in 0..r {
+        let exact = levy_omega(levy[j].k);
+        for (e, basis) in errors[j].iter_mut().zip(&modes) {
+            *e = (basis.omega()[j] - exact) / exact;
+        }
+        // p from the two finest meshes, h ratio 20/14.
+        let p = (errors[j][1] / errors[j][2]).ln() / (20.0f64 / 14.0).ln();
+        println!(
+            "{:>4} {:>2} {:>3} {:>13.5} {:>16.2e} {:>9.2e} {:>9.2e} {:>9.2}",
+            j + 1,
+            levy[j].m,
+            if levy[j].sym { "s" } else { "a" },
+            exact / (2.0 * PI),
+            errors[j][0],
+            errors[j][1],
+            errors[j][2],
+            p
+        );
+        // A conforming element with consistent mass is a Rayleigh–Ritz
+        // method: every frequency is an upper bound (up to rounding) ...
+        for e in errors[j] {
+            assert!(e > -1e-9, "mode {}: below the exact value ({e:e})", j + 1);
+        }
+        // ... refining the mesh must lower it ...
+        assert!(
+            errors[j][1] < errors[j][0] && errors[j][2] < errors[j][1],
+            "mode {}: errors {:?} do not decrease",
+            j + 1,
+            errors[j]
+        );
+        // ... at the rate of theory, O(h⁴) for bicubic elements (eigenvalue
+        // error O(h^{2(p−1)}), p = 3); the torsional modes are still slightly
+        // pre-asymptotic on these meshes (measured 3.2–4.1).
+        assert!((3.0..4.5).contains(&p), "mode {}: order {p}", j + 1);
+    }
+    // The paper's 10 × 4 mesh: the first two modes (the beam-like bending
+    // modes that dominate the response) within 0.1 %.
+    assert!(errors[0][0] < 1e-3 && errors[1][0] < 1e-3);
+}
+
+// ---- Navier closed forms: all four edges simply supported ----
+
+fn all_simple() -> PlateEdges {
+    PlateEdges {
+        start: EdgeSupport::Simple,
+        end: EdgeSupport::Simple,
+        left: EdgeSupport::Simple,
+        right: EdgeSupport::Simple,
+    }
+}
+
+#[test]
+fn navier_frequencies_and_central_deflection() {
+    let (a, b) = (6.0, 4.0);
+    let d = SECTION.flexural_rigidity();
+    let rho_h = SECTION.mass_per_area();
+    // ω_mn = π²(m²/a² + n²/b²) √(D/ρh).
+    let mut exact: Vec<f64> = (1..8)
+        .flat_map(|m| (1..8).map(move |n| (m as f64, n as f64)))
+        .map(|(m, n)| PI * PI * (m * m / (a * a) + n * n / (b * b)) * (d / rho_h).sqrt())
+        .collect();
+    exact.sort_by(f64::total_cmp);
+    // w at the centre under a central unit load: (4/abD π⁴) Σ sin²(mπ/2) sin²(nπ/2)
+    // / (m²/a² + n²/b²)², odd m, n (Timoshenko & Woinowsky-Krieger §29); the
+    // tail beyond m, n = 2001 is below 10⁻⁹ relative.
+    let mut series = 0.0;
+    for m in (1..2002).step_by(2) {
+        for n in (1..2002).step_by(2) {
+            let (m, n) = (m as f64, n as f64);
+            series += 1.0 / (m * m / (a * a) + n * n / (b * b)).powi(2);
+        }
+    }
+    let w_exact = -4.0 / (a * b * d * PI.powi(4)) * series;
+    println!("mesh   f1 err     f2 err     f6 err     w_c [m/N]       err");
+    let mut last = [f64::INFINITY; 4];
+    for (nx, ny) in [(3, 2), (6, 4), (12, 8)] {
+        let plate = PlateModel::new(a, b, nx, ny, SECTION, all_simple()).unwrap();
+        let basis = plate.modes(6).unwrap();
+        let e: Vec<f64> = (0..6)
+            .map(|j| (basis.omega()[j] - exact[j]) / exact[j])
+            .collect();
+        let w = plate
+            .static_influence(0.5 * a, 0.0)
+            .unwrap()
+            .deflection_at(&plate, 0.5 * a, 0.0);
+        let ew = (w - w_exact).abs() / w_exact.abs();
+        println!(
+            "{nx:>2}×{ny:<2} {:>9.2e} {:>9.2e} {:>9.2e} {w:>14.6e} {ew:>9.2e}",
+            e[0], e[1], e[5]
+        );
+        // Rayleigh–Ritz upper bounds that decrease under refinement.
+        for (j, ej) in e.iter().enumerate() {
+            assert!(*ej > -1e-9, "{nx}×{ny} mode {}: {ej:e}", j + 1);
+        }
+        let now = [e[0], e[1], e[5], ew];
+        for (n, l) in now.iter().zip(last) {
+            assert!(*n < l, "{nx}×{ny}: {now:?} not below {last:?}");
+        }
+        if nx == 12 {
+            // Frequencies converge as h⁴ (≥ 3.8 measured over 6×4 → 12×8);
+            // the point-load deflection only as h²: the Kirchhoff solution
+            // has an r² ln r singularity under the load.
+            let p_f = (last[0] / now[0]).log2();
+            let p_w = (last[3] / now[3]).log2();
+            println!("order: f1 {p_f:.2}, w_c {p_w:.2}");
+            assert!(p_f > 3.8 && p_w > 1.8, "orders {p_f}, {p_w}");
+            // The 12 × 8 mesh: f1 within 10⁻⁵, the point-load deflection within 1 %.
+            assert!(now[0] < 1e-5 && now[3] < 1e-2, "{now:?}");
+        }
+        last = now;
+    }
+}
+
+// ---- the element: rigid modes, patch test ----
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+fn mat_vec(k: &[[f64; ELEMENT_DOFS]; ELEMENT_DOFS], u: &[f64; ELEMENT_DOFS]) -> [f64; ELEMENT_DOFS] {
+    std::array::from_fn(|i| dot(&k[i], u))
+}
+
+#[test]
+fn free_element_has_exactly_the_three_rigid_modes() {
+    let el = BfsElement::new(3.0, 1.2);
+    let d = SECTION.flexural_rigidity();
+    let k = el.stiffness(d, SECTION.nu);
+    let kk = Mat::from_fn(ELEMENT_DOFS, ELEMENT_DOFS, |i, j| k[i][j]);
+    let evd = SelfAdjointEigen::new(kk.as_ref(), Side::Lower).unwrap();
+    let s = evd.S().column_vector();
+    let top = s[ELEMENT_DOFS - 1];
+    let zero = (0..ELEMENT_DOFS).filter(|&i| s[i].abs() < 1e-12 * top).count();
+    println!("K_e eigenvalues / max: {:?}", (0..5).map(|i| s[i] / top).collect::<Vec<_>>());
+    assert_eq!(zero, 3, "zero-energy modes");
+    assert!(s[3] > 1e-8 * top, "the fourth eigenvalue {} is not clearly positive", s[3]);
+    // w = 1, x, y are the null space: K_e u = 0 to rounding.
+    let scale = top;
+    for (name, u) in [
+        ("w = 1", el.nodal_values(|_, _| [1.0, 0.0, 0.0, 0.0])),
+        ("w = x", el.nodal_values(|x, _| [x, 1.0, 0.0, 0.0])),
+        ("w = y", el.nodal_values(|_, y| [y, 0.0, 1.0, 0.0])),
+    ] {
+        let f = mat_vec(&k, &u);
+        let norm = f.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(norm < 1e-12 * scale, "{name}: |K u| = {norm:e}");
+    }
+    // Twist w = xy is not free: U = ½ uᵀKu = D (1 − ν) A exactly.
+    let u = el.nodal_values(|x, y| [x * y, y, x, 1.0]);
+    let energy = 0.5 * dot(&u, &mat_vec(&k, &u));
+    let want = d * (1.0 - SECTION.nu) * el.hx * el.hy;
+    assert!((energy - want).abs() < 1e-12 * want, "{energy} vs {want}");
+}
+
+#[test]
+fn patch_test_on_unequal_elements() {
+    // A 3 × 3 patch of unequal rectangles under the constant-curvature field
+    // w = c1 x² + c2 xy + c3 y² + linear terms: the interior nodes carry no
+    // force (K u = 0 there) and the energy is ½ D A [κx² + κy² + 2ν κx κy
+    // + 2(1 − ν) κxy²] exactly.
+    let xs = [0.0, 1.3, 2.1, 4.0];
+    let ys = [0.0, 0.7, 1.9, 2.5];
+    let (c1, c2, c3) = (0.4, -0.25, 0.3);
+    let field = |x: f64, y: f64| {
+        [
+            c1 * x * x + c2 * x * y + c3 * y * y + 0.2 * x - 0.1 * y + 0.05,
+            2.0 * c1 * x + c2 * y + 0.2,
+            c2 * x + 2.0 * c3 * y - 0.1,
+            c2,
+        ]
+    };
+    let d = SECTION.flexural_rigidity();
+    let nu = SECTION.nu;
+    let mut force = vec![[0.0; NODE_DOFS]; 16];
+    let mut energy = 0.0;
+    for ey in 0..3 {
+        for ex in 0..3 {
+            let el = BfsElement::new(xs[ex + 1] - xs[ex], ys[ey + 1] - ys[ey]);
+            let u = el.nodal_values(|x, y| field(xs[ex] + x, ys[ey] + y));
+            let f = mat_vec(&el.stiffness(d, nu), &u);
+            energy += 0.5 * dot(&u, &f);
+            for (k, &(cx, cy)) in NODE_CORNERS.iter().enumerate() {
+                let node = (ey + cy) * 4 + ex + cx;
+                for dof in 0..NODE_DOFS {
+                    force[node][dof] += f[k * NODE_DOFS + dof];
+                }
+            }
+        }
+    }
+    let (kx, ky, kxy) = (2.0 * c1, 2.0 * c3, c2);
+    let area = 4.0 * 2.5;
+    let want = 0.5 * d * area * (kx * kx + ky * ky + 2.0 * nu * kx * ky + 2.0 * (1.0 - nu) * kxy * kxy);
+    assert!((energy - want).abs() < 1e-12 * want, "{energy} vs {want}");
+    let boundary = force.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+    for node in [5, 6, 9, 10] {
+        for (dof, f) in force[node].iter().enumerate() {
+            assert!(f.abs() < 1e-12 * boundary, "interior node {node} dof {dof}: {f:e}");
+        }
+    }
+}
+
+// ---- assembled matrices ----
+
+#[test]
+fn assembled_matrices_are_symmetric_positive_definite() {
+    let clamped_start = PlateEdges {
+        start: EdgeSupport::Clamped,
+        end: EdgeSupport::Free,
+        left: EdgeSupport::Free,
+        right: EdgeSupport::Free,
+    };
+    let adjacent = PlateEdges {
+        start: EdgeSupport::Simple,
+        end: EdgeSupport::Free,
+        left: EdgeSupport::Simple,
+        right: EdgeSupport::Free,
+    };
+    for edges in [PlateEdges::default(), all_simple(), clamped_start, adjacent] {
+        let plate = PlateModel::new(12.0, 5.0, 6, 3, SECTION, edges).unwrap();
+        let (k, m) = plate.stiffness_and_mass();
+        let n = k.nrows();
+        for (name, a) in [("K", &k), ("M", &m)] {
+            let asym = (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .map(|(i, j)| (a[(i, j)] - a[(j, i)]).abs())
+                .fold(0.0, f64::max);
+            assert!(asym == 0.0, "{name} asymmetric by {asym:e} for {edges:?}");
+            // Cholesky succeeds exactly when the matrix is positive definite.
+            assert!(a.llt(Side::Lower).is_ok(), "{name} not PD for {edges:?}");
+        }
+        // And the smallest eigenvalue of the pencil is positive: no rigid mode left.
+        assert!(plate.modes(1).unwrap().omega()[0] > 0.0);
+    }
+    // One simply supported edge leaves the rotation about it free.
+    let hinge = PlateEdges {
+        end: EdgeSupport::Free,
+        ..PlateEdges::default()
+    };
+    assert_eq!(
+        PlateModel::new(12.0, 5.0, 6, 3, SECTION, hinge).err(),
+        Some(PlateError::Mechanism {
+            supported: 1,
+            clamped: 0
+        })
+    );
+    // Free-dof count: 4 per node minus (w, w_y) on the 2 × (ny + 1) supported nodes.
+    let plate = example2_plate(10, 4);
+    assert_eq!(plate.free_dof_count(), 4 * 55 - 2 * 2 * 5);
+}
