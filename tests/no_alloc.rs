@@ -35,6 +35,7 @@ fn coupled_step_allocates_nothing() {
         "two-trucks.toml",
         "example1-case1.toml",
         "moving-force.toml",
+        "example2.toml",
     ] {
         let (_, sc) = common::scenario(config, &[]);
         let mut stepper =

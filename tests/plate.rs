@@ -4,6 +4,9 @@
 //! element's rigid modes and patch test, SPD assembled matrices, ψ against
 //! the mode shapes, and the static influence surface (Maxwell–Betti).
 
+// Index loops mirror the equations and walk several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use faer::linalg::solvers::SelfAdjointEigen;
 use faer::{Mat, Side};
 use std::f64::consts::PI;
@@ -109,7 +112,11 @@ fn levy_modes(a: f64, b: f64, nu: f64, k_max: f64) -> Vec<LevyMode> {
                             hi = mid;
                         }
                     }
-                    out.push(LevyMode { m, sym, k: 0.5 * (lo + hi) });
+                    out.push(LevyMode {
+                        m,
+                        sym,
+                        k: 0.5 * (lo + hi),
+                    });
                 }
                 (k0, f0) = (k1, f1);
             }
@@ -273,7 +280,10 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
 
-fn mat_vec(k: &[[f64; ELEMENT_DOFS]; ELEMENT_DOFS], u: &[f64; ELEMENT_DOFS]) -> [f64; ELEMENT_DOFS] {
+fn mat_vec(
+    k: &[[f64; ELEMENT_DOFS]; ELEMENT_DOFS],
+    u: &[f64; ELEMENT_DOFS],
+) -> [f64; ELEMENT_DOFS] {
     std::array::from_fn(|i| dot(&k[i], u))
 }
 
@@ -286,10 +296,19 @@ fn free_element_has_exactly_the_three_rigid_modes() {
     let evd = SelfAdjointEigen::new(kk.as_ref(), Side::Lower).unwrap();
     let s = evd.S().column_vector();
     let top = s[ELEMENT_DOFS - 1];
-    let zero = (0..ELEMENT_DOFS).filter(|&i| s[i].abs() < 1e-12 * top).count();
-    println!("K_e eigenvalues / max: {:?}", (0..5).map(|i| s[i] / top).collect::<Vec<_>>());
+    let zero = (0..ELEMENT_DOFS)
+        .filter(|&i| s[i].abs() < 1e-12 * top)
+        .count();
+    println!(
+        "K_e eigenvalues / max: {:?}",
+        (0..5).map(|i| s[i] / top).collect::<Vec<_>>()
+    );
     assert_eq!(zero, 3, "zero-energy modes");
-    assert!(s[3] > 1e-8 * top, "the fourth eigenvalue {} is not clearly positive", s[3]);
+    assert!(
+        s[3] > 1e-8 * top,
+        "the fourth eigenvalue {} is not clearly positive",
+        s[3]
+    );
     // w = 1, x, y are the null space: K_e u = 0 to rounding.
     let scale = top;
     for (name, u) in [
@@ -345,12 +364,16 @@ fn patch_test_on_unequal_elements() {
     }
     let (kx, ky, kxy) = (2.0 * c1, 2.0 * c3, c2);
     let area = 4.0 * 2.5;
-    let want = 0.5 * d * area * (kx * kx + ky * ky + 2.0 * nu * kx * ky + 2.0 * (1.0 - nu) * kxy * kxy);
+    let want =
+        0.5 * d * area * (kx * kx + ky * ky + 2.0 * nu * kx * ky + 2.0 * (1.0 - nu) * kxy * kxy);
     assert!((energy - want).abs() < 1e-12 * want, "{energy} vs {want}");
     let boundary = force.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
     for node in [5, 6, 9, 10] {
         for (dof, f) in force[node].iter().enumerate() {
-            assert!(f.abs() < 1e-12 * boundary, "interior node {node} dof {dof}: {f:e}");
+            assert!(
+                f.abs() < 1e-12 * boundary,
+                "interior node {node} dof {dof}: {f:e}"
+            );
         }
     }
 }
@@ -402,4 +425,167 @@ fn assembled_matrices_are_symmetric_positive_definite() {
     // Free-dof count: 4 per node minus (w, w_y) on the 2 × (ny + 1) supported nodes.
     let plate = example2_plate(10, 4);
     assert_eq!(plate.free_dof_count(), 4 * 55 - 2 * 2 * 5);
+}
+
+// ---- the deck: ψ against the mode shapes, lookup, static influence ----
+
+/// ψ and ∂ψ/∂x of all modes at (x, y).
+fn psi_at(
+    plate: &PlateModel,
+    basis: &vbi::model::modal::ModalBasis,
+    x: f64,
+    y: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let r = basis.mode_count();
+    let mut s = ShapeSample::EMPTY;
+    assert!(
+        plate.shape_at_into(x, y, &mut s),
+        "({x}, {y}) is on the deck"
+    );
+    let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
+    basis.contact_vector_into(&s, &mut psi, &mut dpsi);
+    (psi, dpsi)
+}
+
+#[test]
+fn psi_reproduces_the_mode_shapes() {
+    let plate = example2_plate(20, 8);
+    let basis = plate.modes(4).unwrap();
+    // At a node, ψ_j is exactly that node's w entry of φ_j, from either side.
+    for node in [0, 37, 100, plate.node_count() - 1] {
+        let (x, y) = plate.node_xy(node);
+        let (psi, _) = psi_at(&plate, &basis, x, y);
+        for j in 0..4 {
+            let phi = plate.dof(node, 0).map_or(0.0, |d| basis.phi_row(d)[j]);
+            assert!(
+                (psi[j] - phi).abs() < 1e-15,
+                "node {node} mode {j}: {} vs {phi}",
+                psi[j]
+            );
+        }
+    }
+    // Inside elements, against the mass-normalised Lévy shapes of mode 1
+    // (m = 1, symmetric: bending) and mode 4 (m = 1, antisymmetric: torsion).
+    let k_max = 1.2 * (basis.omega()[3] / levy_omega(1.0)).sqrt();
+    let levy = levy_modes(L, B, SECTION.nu, k_max);
+    for (j, mode) in [(0, levy[0]), (3, levy[3])] {
+        assert_eq!((mode.m, mode.sym), (1, j == 0));
+        // ∫∫ ρh φ² dA = ρh (L/2) ∫ Y² dy (Simpson, 2000 panels: exact to 1e-12).
+        let n = 2000;
+        let y2: f64 = (0..=n)
+            .map(|i| {
+                let y = -0.5 * B + B * i as f64 / n as f64;
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * levy_shape(mode, L, B, SECTION.nu, 0.5 * L, y).0.powi(2)
+            })
+            .sum::<f64>()
+            * B
+            / (3.0 * n as f64);
+        let norm = 1.0 / (SECTION.mass_per_area() * 0.5 * L * y2).sqrt();
+        let (mut err, mut derr, mut peak, mut dpeak) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut sign = 0.0;
+        for (x, y) in [
+            (13.7, 0.3),
+            (40.0, 3.9),
+            (61.1, -2.2),
+            (5.05, -3.95),
+            (72.0, 1.1),
+        ] {
+            let (psi, dpsi) = psi_at(&plate, &basis, x, y);
+            let (w, wx) = levy_shape(mode, L, B, SECTION.nu, x, y);
+            let (w, wx) = (norm * w, norm * wx);
+            if sign == 0.0 {
+                sign = (psi[j] * w).signum();
+            }
+            err = err.max((psi[j] - sign * w).abs());
+            derr = derr.max((dpsi[j] - sign * wx).abs());
+            peak = peak.max(w.abs());
+            dpeak = dpeak.max(wx.abs());
+        }
+        println!(
+            "mode {}: max |ψ − φ| / max|φ| = {:.2e}, ∂ψ/∂x: {:.2e}",
+            j + 1,
+            err / peak,
+            derr / dpeak
+        );
+        // Bicubic interpolation of a converged mode: 10⁻⁴ of the amplitude
+        // (measured ~10⁻⁶ … 10⁻⁵; the slope one order of h less accurate).
+        assert!(err < 1e-4 * peak && derr < 1e-3 * dpeak, "mode {}", j + 1);
+    }
+}
+
+#[test]
+fn element_lookup_is_exact_at_edges_and_refuses_off_deck_points() {
+    let plate = example2_plate(10, 4);
+    assert_eq!(plate.locate(0.0, -4.0), Some((0, 0, 0.0, 0.0)));
+    assert_eq!(plate.locate(80.0, 4.0), Some((9, 3, 1.0, 1.0)));
+    // An interior element edge belongs to the lower element, at ξ = 1.
+    assert_eq!(plate.locate(16.0, 0.0), Some((1, 1, 1.0, 1.0)));
+    assert_eq!(plate.locate(17.0, -1.5), Some((2, 1, 0.125, 0.25)));
+    let mut s = ShapeSample::EMPTY;
+    for (x, y) in [
+        (-1e-9, 0.0),
+        (80.0 + 1e-9, 0.0),
+        (10.0, 4.0 + 1e-9),
+        (f64::NAN, 0.0),
+    ] {
+        assert!(
+            !plate.shape_at_into(x, y, &mut s) && s.len == 0,
+            "({x}, {y})"
+        );
+    }
+    // On the supported start edge w and w_y of its two nodes are held: 12 of 16 dofs left.
+    assert!(plate.shape_at_into(0.0, 0.5, &mut s));
+    assert_eq!(s.len, 12);
+    // Across an interior edge the interpolation is C¹: both sides agree.
+    let basis = plate.modes(6).unwrap();
+    let (a, da) = psi_at(&plate, &basis, 24.0 - 1e-9, 1.3);
+    let (b, db) = psi_at(&plate, &basis, 24.0 + 1e-9, 1.3);
+    for j in 0..6 {
+        assert!(
+            (a[j] - b[j]).abs() < 1e-12 && (da[j] - db[j]).abs() < 1e-10,
+            "mode {j}"
+        );
+    }
+}
+
+#[test]
+fn static_influence_is_reciprocal_and_spectral() {
+    // Maxwell–Betti: the deflection at P under a unit load at Q equals the
+    // deflection at Q under a unit load at P.
+    let plate = example2_plate(10, 4);
+    let (p, q) = ((40.0, 0.0), (23.0, -2.7));
+    let at_p = plate.static_influence(p.0, p.1).unwrap();
+    let at_q = plate.static_influence(q.0, q.1).unwrap();
+    let (w_pq, w_qp) = (
+        at_p.deflection_at(&plate, q.0, q.1),
+        at_q.deflection_at(&plate, p.0, p.1),
+    );
+    assert!((w_pq - w_qp).abs() < 1e-12 * w_pq.abs(), "{w_pq} vs {w_qp}");
+    assert!(w_pq < 0.0, "a downward load deflects the deck downwards");
+    // With every mode kept, K⁻¹ = Σ φ φᵀ / ω²: w = −Σ ψ_j(P) ψ_j(Q) / ω_j².
+    let small = PlateModel::new(20.0, 6.0, 4, 2, SECTION, PlateEdges::default()).unwrap();
+    let basis = small.modes(small.free_dof_count()).unwrap();
+    let infl = small.static_influence(10.0, 0.0).unwrap();
+    let (pp, _) = psi_at(&small, &basis, 10.0, 0.0);
+    let (pq, _) = psi_at(&small, &basis, 13.3, 1.7);
+    let spectral: f64 = -(0..basis.mode_count())
+        .map(|j| pp[j] * pq[j] / basis.omega()[j].powi(2))
+        .sum::<f64>();
+    let direct = infl.deflection_at(&small, 13.3, 1.7);
+    assert!(
+        (spectral - direct).abs() < 1e-9 * direct.abs(),
+        "{spectral} vs {direct}"
+    );
+    assert_eq!(infl.deflection_at(&small, 21.0, 0.0), 0.0);
+    assert!(matches!(
+        small.static_influence(10.0, 3.5),
+        Err(PlateError::ProbeOffDeck { .. })
+    ));
 }

@@ -73,7 +73,11 @@ pub(super) fn check_positive(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f6
     }
 }
 
-pub(super) fn check_non_negative(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigError> {
+pub(super) fn check_non_negative(
+    cfg: &LoadedConfig,
+    key: &str,
+    v: f64,
+) -> Result<f64, ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
@@ -86,7 +90,11 @@ pub(super) fn check_non_negative(cfg: &LoadedConfig, key: &str, v: f64) -> Resul
 
 /// Builds the physical model of a loaded config.
 pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
-    let kind = cfg.config.bridge.get("type").map_or(Some("beam"), |v| v.as_str());
+    let kind = cfg
+        .config
+        .bridge
+        .get("type")
+        .map_or(Some("beam"), |v| v.as_str());
     match kind {
         Some("beam") => {}
         Some("plate") => return super::plate::build_plate_model(cfg),

@@ -65,7 +65,11 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
     let probe_x = b.probe_x.unwrap_or(0.5 * length);
     let probe_y = b.probe_y.unwrap_or(0.0);
     let influence = plate.static_influence(probe_x, probe_y).map_err(|e| {
-        let key = if b.probe_y.is_some() { "bridge.probe_y" } else { "bridge.probe_x" };
+        let key = if b.probe_y.is_some() {
+            "bridge.probe_y"
+        } else {
+            "bridge.probe_x"
+        };
         cfg.key_error(key, e.to_string())
     })?;
 

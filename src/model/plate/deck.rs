@@ -67,9 +67,11 @@ impl PlateModel {
             });
         }
         let (k, _) = self.stiffness_and_mass();
-        let llt = k.llt(Side::Lower).map_err(
-            |LltError::NonPositivePivot { index }| PlateError::NotPositiveDefinite { pivot: index },
-        )?;
+        let llt =
+            k.llt(Side::Lower)
+                .map_err(|LltError::NonPositivePivot { index }| {
+                    PlateError::NotPositiveDefinite { pivot: index }
+                })?;
         let n = self.free_dof_count();
         let mut rhs = Mat::<f64>::zeros(n, 1);
         for k in 0..sample.len {

@@ -112,6 +112,8 @@ fn split(k: usize) -> (usize, usize) {
 /// An element matrix from its entry for the 1-D index pairs of p and q,
 /// evaluated on the upper triangle and mirrored, so that it is symmetric to
 /// the last bit (the 1-D quadrature sums are not, by rounding).
+// Index loops: the entry is written at (p, q) and mirrored to (q, p).
+#[allow(clippy::needless_range_loop)]
 fn symmetric(entry: impl Fn((usize, usize), (usize, usize)) -> f64) -> ElementMatrix {
     let mut out = [[0.0; ELEMENT_DOFS]; ELEMENT_DOFS];
     for p in 0..ELEMENT_DOFS {
@@ -208,7 +210,11 @@ mod tests {
         for (g, e) in got.iter().zip(k_expect) {
             assert!((g - e).abs() < 1e-13 * e.abs(), "{g} vs {e}");
         }
-        let m_expect = [156.0 * h / 420.0, 22.0 * h * h / 420.0, 13.0 * h * h / 420.0];
+        let m_expect = [
+            156.0 * h / 420.0,
+            22.0 * h * h / 420.0,
+            13.0 * h * h / 420.0,
+        ];
         let got = [i.mass[0][0], i.mass[0][1], i.mass[1][2]];
         for (g, e) in got.iter().zip(m_expect) {
             assert!((g - e).abs() < 1e-13 * e.abs(), "{g} vs {e}");

@@ -45,9 +45,9 @@ pub fn lowest_modes(k: &Mat<f64>, m: &Mat<f64>, r: usize) -> Result<ModalBasis, 
     }
     let llt = k
         .llt(Side::Lower)
-        .map_err(|LltError::NonPositivePivot { index }| PlateError::NotPositiveDefinite {
-            pivot: index,
-        })?;
+        .map_err(
+            |LltError::NonPositivePivot { index }| PlateError::NotPositiveDefinite { pivot: index },
+        )?;
     let l = llt.L();
     // X = L⁻¹ M; A = L⁻¹ Xᵀ = L⁻¹ M L⁻ᵀ (M symmetric).
     let mut x = m.clone();

@@ -20,11 +20,11 @@ use super::{finite, non_negative, positive, Contact, ContactLaw, Vehicle, Vehicl
 /// unsprung mass and tyre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Corner {
-    /// Distance ahead of the body's centre of mass [m] (negative behind).
+    /// Distance ahead of the body's centre of mass \[m\] (negative behind).
     pub offset: f64,
-    /// Lateral distance to the left of the vehicle's path [m] (negative right).
+    /// Lateral distance to the left of the vehicle's path \[m\] (negative right).
     pub lateral: f64,
-    /// Unsprung (wheel) mass [kg].
+    /// Unsprung (wheel) mass \[kg\].
     pub mass: f64,
     /// Suspension stiffness k [N/m].
     pub ks: f64,
@@ -39,7 +39,7 @@ pub struct Corner {
 /// The parameters of [`Vehicle::car_7dof`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Car7Dof {
-    /// Sprung (body) mass M_v [kg].
+    /// Sprung (body) mass M_v \[kg\].
     pub body_mass: f64,
     /// Pitch inertia I_θ about the lateral axis through the centre of mass [kg m²].
     pub pitch_inertia: f64,
