@@ -221,3 +221,28 @@ fn a_centred_symmetric_car_does_not_roll_and_an_offset_one_does() {
         }
     }
 }
+
+#[test]
+fn plate_config_errors_name_the_key_and_the_fix() {
+    let dir = common::scratch("example2_config_errors");
+    let text = std::fs::read_to_string(common::config_path(CONFIG)).expect("read config");
+    let cases = [
+        ("length = 80.0", "lenght = 80.0", "bridge.lenght"),
+        ("lane = 0.0", "lane = 3.5", "vehicles.0.lane"),
+        ("modes = 20", "modes = 201", "bridge.modes"),
+        ("type = \"plate\"", "type = \"plates\"", "bridge.type"),
+        ("modes = 20", "modes = 20\nspans = [80.0]", "bridge.spans"),
+        ("track = 1.5", "track = -1.5", "vehicles.0.track"),
+    ];
+    for (from, to, key) in cases {
+        assert!(text.contains(from), "{from}");
+        let path = common::write_config(&dir, "bad.toml", &text.replacen(from, to, 1));
+        let loaded = vbi::config::load(&path, &[]).expect("valid TOML");
+        let err = match vbi::config::build_model(&loaded) {
+            Ok(_) => panic!("`{to}` was accepted"),
+            Err(e) => e.to_string(),
+        };
+        println!("{err}");
+        assert!(err.contains(&format!("`{key}`")), "{to}: {err}");
+    }
+}
