@@ -71,7 +71,14 @@ impl RecordingInfo {
             for (name, entries) in &self.metadata {
                 let _ = writeln!(out, "  {name}");
                 for (key, value) in entries {
-                    let _ = writeln!(out, "    {key} = {value}");
+                    // Multi-line values (the resolved config) would swamp the
+                    // table; `--json` has them whole.
+                    let lines = value.lines().count();
+                    if lines > 1 {
+                        let _ = writeln!(out, "    {key} = ({lines} lines; see --json)");
+                    } else {
+                        let _ = writeln!(out, "    {key} = {value}");
+                    }
                 }
             }
         }
