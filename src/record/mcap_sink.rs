@@ -6,10 +6,11 @@
 //! or a panic in the run) deletes its partial file.
 //!
 //! Determinism: the same calls give byte-identical files. Every timestamp is
-//! simulated time, attachments carry log/create time 0, and zstd runs
-//! single-threaded (its multi-threaded frames differ from single-threaded
-//! ones, so a thread count taken from the machine would make files differ
-//! between machines).
+//! simulated time, attachments carry log/create time 0, and zstd always runs
+//! with exactly one worker thread: streaming multi-threaded zstd output is
+//! reproducible and independent of the worker count (but differs from the
+//! single-threaded mode, zstd issue #2238), so a thread count taken from the
+//! machine is never used. The worker moves compression off the solver's core.
 //!
 //! Not for: choosing what to record or when (the solver's sink caller does).
 
@@ -135,7 +136,11 @@ impl McapSink {
             DescriptorIndex::vbi().map_err(|source| RecordError::Descriptor { source })?;
         let options = WriteOptions::new()
             .compression(Some(Compression::Zstd))
-            .compression_threads(0)
+            // Level 1: solver time series are dense doubles that compress
+            // little better at higher levels, while level 3's compressor was
+            // a fifth of a recorded step's time.
+            .compression_level(1)
+            .compression_threads(1)
             .library(format!(
                 "vbi/{} mcap-rust/{}",
                 env!("CARGO_PKG_VERSION"),
