@@ -285,6 +285,27 @@ impl BeamModel {
         let n = self.free_dofs;
         let mut k = Mat::<f64>::zeros(n, n);
         let mut m = Mat::<f64>::zeros(n, n);
+        self.for_each_entry(|i, j, kv, mv| {
+            k[(i, j)] += kv;
+            m[(i, j)] += mv;
+        });
+        (k, m)
+    }
+
+    /// The same K_b and M_b as (row, col, value) triplets (duplicates to be
+    /// summed), for sparse storage of long beams.
+    pub fn stiffness_and_mass_triplets(&self) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+        let cap = 16 * self.element_count();
+        let (mut k, mut m) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
+        self.for_each_entry(|i, j, kv, mv| {
+            k.push((i, j, kv));
+            m.push((i, j, mv));
+        });
+        (k, m)
+    }
+
+    /// Calls `f(i, j, K_e[a][b], M_e[a][b])` for every element entry on free dofs.
+    fn for_each_entry(&self, mut f: impl FnMut(usize, usize, f64, f64)) {
         for e in 0..self.element_count() {
             let h = self.node_x[e + 1] - self.node_x[e];
             let ke = element_stiffness(self.section.ei, h);
@@ -294,12 +315,10 @@ impl BeamModel {
                 let Some(i) = *da else { continue };
                 for (b, db) in dofs.iter().enumerate() {
                     let Some(j) = *db else { continue };
-                    k[(i, j)] += ke[a][b];
-                    m[(i, j)] += me[a][b];
+                    f(i, j, ke[a][b], me[a][b]);
                 }
             }
         }
-        (k, m)
     }
 
     /// Fills `out` with the deck's vertical-displacement interpolation at
