@@ -8,10 +8,12 @@
 //!   iteration), the static reference and the stepping driver. No I/O.
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
 //! - [`record`]: protobuf channels and the MCAP sink.
+//! - [`replay`]: reading recordings back and comparing two (`vbi diff`, golden runs).
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
 pub mod config;
 pub mod model;
 pub mod record;
+pub mod replay;
 pub mod run;
 pub mod solver;

@@ -1,5 +1,6 @@
 //! The command line: clap definitions and one file per subcommand.
 
+mod diff;
 mod info;
 mod modes;
 mod run;
@@ -23,6 +24,8 @@ enum Command {
     Modes(modes::ModesArgs),
     /// Describe a recording: topics, counts, time span, metadata, summary.
     Info(info::InfoArgs),
+    /// Compare two recordings field by field (exit 0 within tolerance, 1 differ, 2 error).
+    Diff(diff::DiffArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -31,5 +34,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(args) => run::run(args),
         Command::Modes(args) => modes::run(args),
         Command::Info(args) => info::run(args),
+        Command::Diff(args) => diff::run(args),
     }
 }

@@ -264,7 +264,7 @@ impl Scan {
 /// a CRC. Decompression grows its buffer with the real output (at most the
 /// declared size + 1 byte), so a damaged size field yields an error instead
 /// of a huge up-front allocation that would abort the process.
-fn chunk_content<'a>(
+pub(crate) fn chunk_content<'a>(
     header: &mcap::records::ChunkHeader,
     data: &'a [u8],
 ) -> Result<Cow<'a, [u8]>, McapError> {

@@ -1,0 +1,99 @@
+//! `vbi diff A.mcap B.mcap [--topic GLOB]... [--field GLOB]... [--align time|position]
+//! [--rtol R] [--atol A] [--tolerances FILE.toml] [--json] [--plot OUT.svg]`.
+//!
+//! A thin layer over [`vbi::replay`]: arguments → [`vbi::replay::DiffOptions`]
+//! → report (table or JSON) → exit code 0 (within tolerance) or 1 (differ);
+//! errors exit 2 through `main`.
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use vbi::replay::{Alignment, DiffOptions, Glob, Tolerances};
+
+#[derive(Debug, Args)]
+pub struct DiffArgs {
+    /// First recording (a, the reference of the relative L2 norm).
+    a: PathBuf,
+    /// Second recording (b).
+    b: PathBuf,
+    /// Compare only topics matching GLOB (`*` any text, `?` one character); repeatable.
+    #[arg(long = "topic", value_name = "GLOB")]
+    topics: Vec<String>,
+    /// Compare only field paths matching GLOB, e.g. 'displacement', 'wheels[*].force'; repeatable.
+    #[arg(long = "field", value_name = "GLOB")]
+    fields: Vec<String>,
+    /// Align samples by log time, or by the leading vehicle's position (runs at different speeds).
+    #[arg(long, value_enum, default_value_t = AlignArg::Time)]
+    align: AlignArg,
+    /// Relative tolerance, a fraction of each field's peak magnitude (default 0).
+    #[arg(long, value_name = "R")]
+    rtol: Option<f64>,
+    /// Absolute tolerance, in each field's unit (default 0).
+    #[arg(long, value_name = "A")]
+    atol: Option<f64>,
+    /// Per topic/field tolerances (TOML; --rtol/--atol override its defaults).
+    #[arg(long, value_name = "FILE.toml")]
+    tolerances: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Also write an SVG overlay of the worst fields.
+    #[arg(long, value_name = "OUT.svg")]
+    plot: Option<PathBuf>,
+    /// Number of fields in the plot.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    plot_fields: usize,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum AlignArg {
+    /// By MCAP log time (simulated time).
+    Time,
+    /// By the position of vehicle 0 (/vehicles/0/state.position).
+    Position,
+}
+
+pub fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
+    for (name, value) in [("--rtol", args.rtol), ("--atol", args.atol)] {
+        if let Some(v) = value {
+            if !(v.is_finite() && v >= 0.0) {
+                bail!("{name} {v}: a tolerance must be finite and ≥ 0");
+            }
+        }
+    }
+    let tolerances = match &args.tolerances {
+        Some(path) => Tolerances::from_file(path)?,
+        None => Tolerances::default(),
+    }
+    .with_default(args.rtol, args.atol);
+    let options = DiffOptions {
+        topics: args.topics.iter().map(|g| Glob::new(g)).collect(),
+        fields: args.fields.iter().map(|g| Glob::new(g)).collect(),
+        align: match args.align {
+            AlignArg::Time => Alignment::Time,
+            AlignArg::Position => Alignment::Position,
+        },
+        tolerances,
+    };
+    let report = vbi::replay::diff(&args.a, &args.b, &options)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).context("cannot encode the report as JSON")?
+        );
+    } else {
+        let colour = std::io::stdout().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+        print!("{}", report.to_table(colour));
+    }
+    if let Some(out) = &args.plot {
+        let drawn = vbi::replay::plot(&args.a, &args.b, &options, &report, out, args.plot_fields)?;
+        if drawn == 0 {
+            eprintln!("no field with more than one aligned sample: no plot written");
+        } else {
+            eprintln!("plot of the {drawn} worst field(s): {}", out.display());
+        }
+    }
+    Ok(ExitCode::from(report.exit_code()))
+}
