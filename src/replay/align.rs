@@ -79,6 +79,10 @@ pub struct AlignStats {
     pub exact: u64,
     /// Coarse samples paired with an interpolated fine value.
     pub interpolated: u64,
+    /// Samples of each recording with no sample at the same key in the
+    /// other, between the first and the last exact pair (the ends of runs
+    /// of slightly different length are a span difference, not this).
+    pub unmatched: [u64; 2],
 }
 
 /// Pairs the samples of one topic (see the module docs).
@@ -91,6 +95,10 @@ pub struct Aligner {
     /// of those sits exactly at that coarse sample's key (and so is inside).
     fine_since_coarse: u64,
     fine_at_last_coarse: bool,
+    /// Whether the fine run's previous sample was paired exactly.
+    fine_prev_matched: bool,
+    /// Unmatched samples of each recording since the last exact pair.
+    since_exact: [u64; 2],
     stats: AlignStats,
 }
 
@@ -103,6 +111,8 @@ impl Aligner {
             pending: VecDeque::new(),
             fine_since_coarse: 0,
             fine_at_last_coarse: false,
+            fine_prev_matched: false,
+            since_exact: [0, 0],
             stats: AlignStats::default(),
         }
     }
@@ -133,17 +143,23 @@ impl Aligner {
             }
             self.fine_since_coarse = 0;
             self.fine_at_last_coarse = false;
-            match &self.fine_prev {
-                Some(prev) if prev.key == sample.key => {
-                    self.stats.exact += 1;
+            if self.fine_prev.as_ref().is_some_and(|p| p.key == sample.key) {
+                self.fine_prev_matched = true;
+                self.exact_pair();
+                if let Some(prev) = &self.fine_prev {
                     let pair = self.order(&sample.values, &prev.values);
                     emit(sample.key, pair.0, pair.1);
                 }
-                _ => self.pending.push_back(sample),
+            } else {
+                self.pending.push_back(sample);
             }
             return;
         }
         self.fine_since_coarse += 1;
+        if self.fine_prev.is_some() && !self.fine_prev_matched {
+            self.since_exact[side] += 1;
+        }
+        let mut matched = false;
         if s.count[self.coarse] > 0 && s.last[self.coarse] == Some(sample.key) {
             self.fine_at_last_coarse = true;
         }
@@ -155,11 +171,13 @@ impl Aligner {
                 break;
             };
             if c.key == sample.key {
-                self.stats.exact += 1;
+                matched = true;
+                self.exact_pair();
                 let pair = self.order(&c.values, &sample.values);
                 emit(c.key, pair.0, pair.1);
             } else if let Some(prev) = &self.fine_prev {
                 self.stats.interpolated += 1;
+                self.since_exact[self.coarse] += 1;
                 let w = (c.key - prev.key) / (sample.key - prev.key);
                 let fine = interpolate(&prev.values, &sample.values, w);
                 let pair = self.order(&c.values, &fine);
@@ -169,6 +187,19 @@ impl Aligner {
             }
         }
         self.fine_prev = Some(sample);
+        self.fine_prev_matched = matched;
+    }
+
+    /// Counts an exact pair; unmatched samples since the previous one lie
+    /// between two exact pairs.
+    fn exact_pair(&mut self) {
+        if self.stats.exact > 0 {
+            for side in 0..2 {
+                self.stats.unmatched[side] += self.since_exact[side];
+            }
+        }
+        self.since_exact = [0, 0];
+        self.stats.exact += 1;
     }
 
     /// (a, b) from (coarse row, fine row).
@@ -392,6 +423,21 @@ mod tests {
             assert!(pairs.iter().all(|&(k, x, y)| x == k && y == 2.0 * k));
             assert_eq!((stats.exact, stats.outside), (4, [0, 0]));
         }
+    }
+
+    #[test]
+    fn a_message_missing_inside_a_shared_grid_is_unmatched_but_not_at_the_ends() {
+        let a: Vec<_> = (0..10).map(|i| (i as f64, 0.0)).collect();
+        let mut b = a.clone();
+        b.remove(4);
+        // b (fewer messages) is the grid; a's sample at 4 has no counterpart.
+        let (pairs, stats) = align(1, &a, &b);
+        assert_eq!((pairs.len(), stats.exact, stats.unmatched), (9, 9, [1, 0]));
+        // One run a little longer: the extra end sample is a span matter.
+        let (_, stats) = align(1, &a, &a[..9]);
+        assert_eq!((stats.unmatched, stats.outside), ([0, 0], [1, 0]));
+        let (_, stats) = align(0, &a[1..], &a);
+        assert_eq!((stats.unmatched, stats.outside), ([0, 0], [0, 1]));
     }
 
     #[test]

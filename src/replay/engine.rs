@@ -443,7 +443,7 @@ impl TopicState {
                     for id in 0..n {
                         let va = sa.values.get(id).copied().flatten();
                         let vb = sb.values.get(id).copied().flatten();
-                        self.acc[id].pair(to_report(sa.key), va, vb);
+                        self.acc[id].pair_direct(va, vb);
                     }
                     self.paired = 1;
                     texts = text_diffs(ta, tb);
@@ -525,14 +525,13 @@ impl TopicState {
             return;
         }
         let inside = [na - stats.outside[0], nb - stats.outside[1]];
-        if stats.exact as f64 >= SHARED_GRID_FRACTION * inside[0].max(inside[1]) as f64 {
-            let unmatched = [inside[0] - stats.exact, inside[1] - stats.exact];
-            if unmatched != [0, 0] {
-                problems.push(format!(
-                    "on their shared grid, {} message(s) of a and {} of b have no counterpart in the other",
-                    unmatched[0], unmatched[1]
-                ));
-            }
+        if stats.exact as f64 >= SHARED_GRID_FRACTION * inside[0].max(inside[1]) as f64
+            && stats.unmatched != [0, 0]
+        {
+            problems.push(format!(
+                "on their shared grid, {} message(s) of a and {} of b have no counterpart in the other",
+                stats.unmatched[0], stats.unmatched[1]
+            ));
         }
         let (Some(first_c), Some(last_c)) = (stats.first[coarse], stats.last[coarse]) else {
             return;

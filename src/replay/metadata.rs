@@ -135,7 +135,7 @@ mod tests {
         let keys: Vec<&str> = d.iter().map(|m| m.key.as_str()).collect();
         assert_eq!(keys, vec!["config.solver.dt", "version"]);
         assert_eq!(d[0].a.as_deref(), Some("0.0001"));
-        assert_eq!(d[0].b.as_deref(), Some("5e-5"));
+        assert_eq!(d[0].b.as_deref(), Some("0.00005"));
         assert!(metadata_diff(&a, &a).is_empty());
     }
 }

@@ -46,7 +46,8 @@ pub struct FieldFigures {
     pub samples: u64,
     /// max |a − b| (field unit).
     pub max_abs_diff: f64,
-    /// Key of the maximum difference (alignment key units), if any sample.
+    /// Key of the maximum difference (report units); `None` without samples
+    /// and for one-message topics.
     pub max_at: Option<f64>,
     /// RMS of a − b (field unit).
     pub rms_diff: f64,
@@ -77,6 +78,16 @@ pub fn abs_diff(a: f64, b: f64) -> f64 {
 impl FieldAccumulator {
     /// Adds one aligned pair at `key`; `None` where a recording lacks the field.
     pub fn pair(&mut self, key: f64, a: Option<f64>, b: Option<f64>) {
+        self.add(Some(key), a, b);
+    }
+
+    /// Adds the pair of a one-message topic, which has no common key (each
+    /// message keeps its own, in its peak).
+    pub fn pair_direct(&mut self, a: Option<f64>, b: Option<f64>) {
+        self.add(None, a, b);
+    }
+
+    fn add(&mut self, key: Option<f64>, a: Option<f64>, b: Option<f64>) {
         let (a, b) = match (a, b) {
             (Some(a), Some(b)) => (a, b),
             (None, Some(_)) => return self.missing[0] += 1,
@@ -85,9 +96,9 @@ impl FieldAccumulator {
         };
         self.samples += 1;
         let d = abs_diff(a, b);
-        if d > self.max_abs || self.max_at.is_none() {
+        if d > self.max_abs || self.samples == 1 {
             self.max_abs = d;
-            self.max_at = Some(key);
+            self.max_at = key;
         }
         if d.is_finite() {
             self.sum_d2 += d * d;
