@@ -102,7 +102,12 @@ fn by_hand(a: &[(u64, f64)], b: &[(u64, f64)]) -> (f64, f64, f64, f64) {
         sum_a2 += va * va;
         n += 1;
     }
-    (max, at, (sum_d2 / n as f64).sqrt(), (sum_d2 / sum_a2).sqrt())
+    (
+        max,
+        at,
+        (sum_d2 / n as f64).sqrt(),
+        (sum_d2 / sum_a2).sqrt(),
+    )
 }
 
 fn example1(dt: f64, every: u64) -> Vec<String> {
@@ -155,11 +160,20 @@ fn diff_is_symmetric() {
         assert_eq!(x.rms_diff, y.rms_diff, "{}", f.name());
         assert_eq!(x.scale, y.scale, "{}", f.name());
         assert_eq!(x.samples, y.samples, "{}", f.name());
-        assert_eq!((x.peaks[0], x.peaks[1]), (y.peaks[1], y.peaks[0]), "{}", f.name());
+        assert_eq!(
+            (x.peaks[0], x.peaks[1]),
+            (y.peaks[1], y.peaks[0]),
+            "{}",
+            f.name()
+        );
         assert_eq!(f.within, g.within);
     }
     for m in &ab.metadata {
-        let n = ba.metadata.iter().find(|n| n.key == m.key).expect("same keys");
+        let n = ba
+            .metadata
+            .iter()
+            .find(|n| n.key == m.key)
+            .expect("same keys");
         assert_eq!((&m.a, &m.b), (&n.b, &n.a));
     }
 }
@@ -187,9 +201,21 @@ fn midspan_difference_matches_interpolation_by_hand() {
     assert!(stats.interpolated > stats.exact, "{stats:?}");
     // Same formula and summation order, so equal to rounding: 1e-12 relative.
     let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
-    assert!(close(f.figures.max_abs_diff, max), "{} vs {max}", f.figures.max_abs_diff);
-    assert!(close(f.figures.rms_diff, rms), "{} vs {rms}", f.figures.rms_diff);
-    assert!(close(f.figures.rel_l2, rel), "{} vs {rel}", f.figures.rel_l2);
+    assert!(
+        close(f.figures.max_abs_diff, max),
+        "{} vs {max}",
+        f.figures.max_abs_diff
+    );
+    assert!(
+        close(f.figures.rms_diff, rms),
+        "{} vs {rms}",
+        f.figures.rms_diff
+    );
+    assert!(
+        close(f.figures.rel_l2, rel),
+        "{} vs {rel}",
+        f.figures.rel_l2
+    );
     assert!((f.figures.max_at.unwrap() - at).abs() < 1e-12);
     assert!(max > 0.0);
 }
@@ -205,7 +231,12 @@ fn midspan_difference_shrinks_fourfold_when_dt_halves() {
         .iter()
         .map(|&(div, every)| {
             let name = format!("dt{div}");
-            record(&dir, &name, "example1-case1.toml", &example1(dt / div, every))
+            record(
+                &dir,
+                &name,
+                "example1-case1.toml",
+                &example1(dt / div, every),
+            )
         })
         .collect();
     let histories: Vec<_> = runs.iter().map(|p| midspan(p)).collect();
@@ -232,8 +263,19 @@ fn midspan_difference_shrinks_fourfold_when_dt_halves() {
 #[test]
 fn position_alignment_compares_runs_at_different_speeds() {
     let dir = common::scratch("diff-position");
-    let slow = record(&dir, "slow", "moving-force.toml", &["vehicles.0.speed=10.0".to_owned()]);
-    let fast = record(&dir, "fast", "moving-force.toml", &["vehicles.0.speed=20.0".to_owned()]);
+    let slow = record(
+        &dir,
+        "slow",
+        "moving-force.toml",
+        &["vehicles.0.speed=10.0".to_owned()],
+    );
+    // 17 m/s: positions not on the slow run's grid, so they are interpolated.
+    let fast = record(
+        &dir,
+        "fast",
+        "moving-force.toml",
+        &["vehicles.0.speed=17.0".to_owned()],
+    );
     let by_position = DiffOptions {
         align: Alignment::Position,
         topics: vec![Glob::new("/vehicles/0/state"), Glob::new(MIDSPAN)],
@@ -242,27 +284,47 @@ fn position_alignment_compares_runs_at_different_speeds() {
     let report = diff(&slow, &fast, &by_position).expect("diff");
     assert_eq!(report.unit, "m");
     // The position itself, aligned by position, agrees to rounding.
-    let x = report.field("/vehicles/0/state", "position").expect("position");
+    let x = report
+        .field("/vehicles/0/state", "position")
+        .expect("position");
     assert!(x.figures.max_abs_diff < 1e-12, "{}", x.figures.max_abs_diff);
     // The quasi-static deflection depends on where the force is, not how fast
-    // it goes: only interpolation error of a smooth line (fine spacing ≤ 5.8 cm).
-    let w = report.field(MIDSPAN, "static_displacement").expect("static");
+    // it goes: what remains is linear interpolation of the influence line over
+    // the slow run's spacing h = v dt ≈ 3 cm, at most h²/8 · max|w''| =
+    // 1.5 (h/L)² w_max ≈ 1.5e-6 w_max for w = P x (3L² − 4x²)/48EI.
+    let w = report
+        .field(MIDSPAN, "static_displacement")
+        .expect("static");
     let time = diff(&slow, &fast, &only(MIDSPAN)).expect("diff by time");
     let w_time = time.field(MIDSPAN, "static_displacement").expect("static");
     println!(
-        "static midspan deflection, 10 vs 20 m/s: rel L2 {:.3e} by position, {:.3e} by time",
+        "static midspan deflection, 10 vs 17 m/s: rel L2 {:.3e} by position, {:.3e} by time",
         w.figures.rel_l2, w_time.figures.rel_l2
     );
-    assert!(w.figures.rel_l2 < 1e-4, "{}", w.figures.rel_l2);
+    assert!(w.figures.rel_l2 < 1.5e-6, "{}", w.figures.rel_l2);
+    let stats = report
+        .topic(MIDSPAN)
+        .and_then(|t| t.alignment.clone())
+        .expect("aligned");
+    assert!(stats.interpolated > 10 * stats.exact, "{stats:?}");
     assert!(w_time.figures.rel_l2 > 0.1, "{}", w_time.figures.rel_l2);
     // By time, the runs' spans differ (the slow one lasts longer): reported.
     let t = time.topic(MIDSPAN).expect("topic");
-    assert!(t.problems.iter().any(|p| p.contains("spans differ")), "{:?}", t.problems);
+    assert!(
+        t.problems.iter().any(|p| p.contains("spans differ")),
+        "{:?}",
+        t.problems
+    );
 }
 
 /// Copies `src` to `dst` with the official mcap reader/writer, leaving out
 /// `drop_topic` and passing every schema's data through `edit_schema`.
-fn copy(src: &Path, dst: &Path, drop_topic: Option<&str>, edit_schema: &dyn Fn(&str, &[u8]) -> Vec<u8>) {
+fn copy(
+    src: &Path,
+    dst: &Path,
+    drop_topic: Option<&str>,
+    edit_schema: &dyn Fn(&str, &[u8]) -> Vec<u8>,
+) {
     let buf = std::fs::read(src).expect("read");
     let file = std::fs::File::create(dst).expect("create");
     let mut w = mcap::Writer::new(BufWriter::new(file)).expect("writer");
@@ -277,9 +339,16 @@ fn copy(src: &Path, dst: &Path, drop_topic: Option<&str>, edit_schema: &dyn Fn(&
             None => {
                 let schema = m.channel.schema.as_ref().expect("schema");
                 let data = edit_schema(&schema.name, &schema.data);
-                let sid = w.add_schema(&schema.name, &schema.encoding, &data).expect("schema");
+                let sid = w
+                    .add_schema(&schema.name, &schema.encoding, &data)
+                    .expect("schema");
                 let id = w
-                    .add_channel(sid, &m.channel.topic, &m.channel.message_encoding, &BTreeMap::new())
+                    .add_channel(
+                        sid,
+                        &m.channel.topic,
+                        &m.channel.message_encoding,
+                        &BTreeMap::new(),
+                    )
                     .expect("channel");
                 channels.insert(m.channel.topic.clone(), id);
                 id
@@ -293,7 +362,9 @@ fn copy(src: &Path, dst: &Path, drop_topic: Option<&str>, edit_schema: &dyn Fn(&
         };
         w.write_to_known_channel(&header, &m.data).expect("write");
     }
-    let summary = mcap::Summary::read(&buf).expect("summary").expect("has summary");
+    let summary = mcap::Summary::read(&buf)
+        .expect("summary")
+        .expect("has summary");
     for index in &summary.metadata_indexes {
         w.write_metadata(&mcap::read::metadata(&buf, index).expect("metadata"))
             .expect("write metadata");
@@ -308,16 +379,34 @@ fn a_topic_missing_from_one_file_is_reported_and_exits_1() {
     let b = dir.join("b.mcap");
     copy(&a, &b, Some("/vehicles/0/contacts"), &|_, d| d.to_vec());
     let report = diff(&a, &b, &DiffOptions::default()).expect("diff");
-    assert_eq!(report.topics_only_a, vec!["/vehicles/0/contacts".to_owned()]);
+    assert_eq!(
+        report.topics_only_a,
+        vec!["/vehicles/0/contacts".to_owned()]
+    );
     assert!(report.topics_only_b.is_empty());
     // Everything else was copied unchanged.
-    assert!(report.fields.iter().all(|f| f.within && f.figures.max_abs_diff == 0.0));
+    assert!(report
+        .fields
+        .iter()
+        .all(|f| f.within && f.figures.max_abs_diff == 0.0));
     assert!(report.differs);
     let o = vbi(&["diff", s(&a), s(&b)]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(text(&o).contains("topics only in a: /vehicles/0/contacts"), "{}", text(&o));
+    assert!(
+        text(&o).contains("topics only in a: /vehicles/0/contacts"),
+        "{}",
+        text(&o)
+    );
     // The same file filtered to the common topics is identical.
-    let o = vbi(&["diff", s(&a), s(&b), "--topic", "/bridge/*", "--topic", "/run/*"]);
+    let o = vbi(&[
+        "diff",
+        s(&a),
+        s(&b),
+        "--topic",
+        "/bridge/*",
+        "--topic",
+        "/run/*",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }
 
@@ -338,14 +427,20 @@ fn bad_files_give_their_own_message_and_exit_2() {
     let dir = common::scratch("diff-bad-files");
     let good = record(&dir, "good", "example1-case1.toml", &example1(1e-4, 1));
     let bytes = std::fs::read(&good).expect("read");
-    let summary = mcap::Summary::read(&bytes).expect("summary").expect("summary");
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary")
+        .expect("summary");
     let chunk = &summary.chunk_indexes[summary.chunk_indexes.len() / 2];
 
     // Truncated in the middle of a chunk.
     let truncated = dir.join("truncated.mcap");
     let cut = (chunk.chunk_start_offset + chunk.chunk_length / 2) as usize;
     std::fs::write(&truncated, &bytes[..cut]).expect("write");
-    let m1 = expect_error(&good, &truncated, &["truncated.mcap", "truncated MCAP file"]);
+    let m1 = expect_error(
+        &good,
+        &truncated,
+        &["truncated.mcap", "truncated MCAP file"],
+    );
 
     // A chunk's compressed bytes overwritten: caught by zstd or the CRC.
     let corrupt = dir.join("corrupt.mcap");
@@ -355,7 +450,11 @@ fn bad_files_give_their_own_message_and_exit_2() {
         *byte ^= 0x5a;
     }
     std::fs::write(&corrupt, &damaged).expect("write");
-    let m2 = expect_error(&corrupt, &good, &["corrupt.mcap", "corrupt MCAP file", "chunk at byte"]);
+    let m2 = expect_error(
+        &corrupt,
+        &good,
+        &["corrupt.mcap", "corrupt MCAP file", "chunk at byte"],
+    );
 
     // The midspan schema's FileDescriptorSet cut in half.
     let bad_schema = dir.join("bad-schema.mcap");
@@ -369,12 +468,21 @@ fn bad_files_give_their_own_message_and_exit_2() {
     let m3 = expect_error(
         &good,
         &bad_schema,
-        &["bad-schema.mcap", "vbi.MidspanDeflection", MIDSPAN, "FileDescriptorSet"],
+        &[
+            "bad-schema.mcap",
+            "vbi.MidspanDeflection",
+            MIDSPAN,
+            "FileDescriptorSet",
+        ],
     );
 
     // Not MCAP at all.
     let not_mcap = common::config_path("example1-case1.toml");
-    let m4 = expect_error(&good, &not_mcap, &["example1-case1.toml", "is not an MCAP file"]);
+    let m4 = expect_error(
+        &good,
+        &not_mcap,
+        &["example1-case1.toml", "is not an MCAP file"],
+    );
 
     // Missing.
     let missing = dir.join("missing.mcap");
@@ -392,7 +500,9 @@ fn bad_files_give_their_own_message_and_exit_2() {
 /// repeated float q = 2; Inner inner = 3; string label = 4; [int32 extra = 5;] }`.
 fn demo_descriptor(with_extra: bool) -> Vec<u8> {
     use prost_types::field_descriptor_proto::{Label, Type};
-    use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
+    use prost_types::{
+        DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet,
+    };
     let field = |name: &str, number: i32, ty: Type, label: Label, type_name: Option<&str>| {
         FieldDescriptorProto {
             name: Some(name.to_owned()),
@@ -406,7 +516,13 @@ fn demo_descriptor(with_extra: bool) -> Vec<u8> {
     let mut pose_fields = vec![
         field("x", 1, Type::Double, Label::Optional, None),
         field("q", 2, Type::Float, Label::Repeated, None),
-        field("inner", 3, Type::Message, Label::Optional, Some(".demo.Inner")),
+        field(
+            "inner",
+            3,
+            Type::Message,
+            Label::Optional,
+            Some(".demo.Inner"),
+        ),
         field("label", 4, Type::String, Label::Optional, None),
     ];
     if with_extra {
@@ -443,16 +559,25 @@ fn write_demo(path: &Path, with_extra: bool, bump: f64) {
     let inner = pool.get_message_by_name("demo.Inner").expect("Inner");
     let file = std::fs::File::create(path).expect("create");
     let mut w = mcap::Writer::new(BufWriter::new(file)).expect("writer");
-    let sid = w.add_schema("demo.Pose", "protobuf", &descriptor).expect("schema");
-    let pose_ch = w.add_channel(sid, "/pose", "protobuf", &BTreeMap::new()).expect("channel");
+    let sid = w
+        .add_schema("demo.Pose", "protobuf", &descriptor)
+        .expect("schema");
+    let pose_ch = w
+        .add_channel(sid, "/pose", "protobuf", &BTreeMap::new())
+        .expect("channel");
     let jid = w.add_schema("Note", "jsonschema", b"{}").expect("schema");
-    let notes = w.add_channel(jid, "/notes", "json", &BTreeMap::new()).expect("channel");
+    let notes = w
+        .add_channel(jid, "/notes", "json", &BTreeMap::new())
+        .expect("channel");
     for k in 0..=10u32 {
         let t = u64::from(k) * 1_000_000;
         let mut m = DynamicMessage::new(pose.clone());
         let x = f64::from(k) + if k == 5 { bump } else { 0.0 };
         m.set_field_by_name("x", Value::F64(x));
-        m.set_field_by_name("q", Value::List(vec![Value::F32(1.0), Value::F32(2.0 * k as f32)]));
+        m.set_field_by_name(
+            "q",
+            Value::List(vec![Value::F32(1.0), Value::F32(2.0 * k as f32)]),
+        );
         let mut i = DynamicMessage::new(inner.clone());
         i.set_field_by_name("y", Value::F64(0.5));
         m.set_field_by_name("inner", Value::Message(i));
@@ -466,8 +591,10 @@ fn write_demo(path: &Path, with_extra: bool, bump: f64) {
             log_time: t,
             publish_time: t,
         };
-        w.write_to_known_channel(&header(pose_ch), &m.encode_to_vec()).expect("write");
-        w.write_to_known_channel(&header(notes), b"{\"note\": 1}").expect("write");
+        w.write_to_known_channel(&header(pose_ch), &m.encode_to_vec())
+            .expect("write");
+        w.write_to_known_channel(&header(notes), b"{\"note\": 1}")
+            .expect("write");
     }
     w.finish().expect("finish");
 }
@@ -504,13 +631,26 @@ fn any_protobuf_schema_is_flattened_and_other_encodings_are_skipped() {
 
     // Within tolerance once x's bump is allowed, but `extra` is still only in b.
     let loose = DiffOptions {
-        tolerances: Tolerances::uniform(Tolerance { rtol: 0.0, atol: 0.5 }),
+        tolerances: Tolerances::uniform(Tolerance {
+            rtol: 0.0,
+            atol: 0.5,
+        }),
         ..DiffOptions::default()
     };
     let r = diff(&a, &b, &loose).expect("diff");
     assert!(r.fields.iter().all(|f| f.within));
     assert!(r.differs);
-    let o = vbi(&["diff", s(&a), s(&b), "--field", "x", "--field", "q[*]", "--atol", "0.5"]);
+    let o = vbi(&[
+        "diff",
+        s(&a),
+        s(&b),
+        "--field",
+        "x",
+        "--field",
+        "q[*]",
+        "--atol",
+        "0.5",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(text(&o).contains("skipped (not protobuf)"), "{}", text(&o));
 }
@@ -529,8 +669,15 @@ fn tolerances_json_and_plot_from_the_command_line() {
     // --rtol just above and below the measured figure decides the exit code.
     let args = |rtol: f64| {
         vbi(&[
-            "diff", s(&a), s(&b), "--topic", MIDSPAN, "--field", "displacement",
-            "--rtol", &format!("{rtol:e}"),
+            "diff",
+            s(&a),
+            s(&b),
+            "--topic",
+            MIDSPAN,
+            "--field",
+            "displacement",
+            "--rtol",
+            &format!("{rtol:e}"),
         ])
     };
     assert_eq!(args(rel * 1.01).status.code(), Some(0));
@@ -540,20 +687,45 @@ fn tolerances_json_and_plot_from_the_command_line() {
     let tol = dir.join("tol.toml");
     std::fs::write(
         &tol,
-        format!("rtol = 0.0\n[[rule]]\ntopic = \"/bridge/*\"\nfield = \"displacement\"\nrtol = {:e}\n", rel * 1.01),
+        format!(
+            "rtol = 0.0\n[[rule]]\ntopic = \"/bridge/*\"\nfield = \"displacement\"\nrtol = {:e}\n",
+            rel * 1.01
+        ),
     )
     .expect("write");
     // `*displacement` also selects static_displacement and the wheels'
     // deck_displacement, which the rule does not cover: they fail at rtol 0.
-    let o = vbi(&["diff", s(&a), s(&b), "--field", "*displacement", "--tolerances", s(&tol)]);
+    let o = vbi(&[
+        "diff",
+        s(&a),
+        s(&b),
+        "--field",
+        "*displacement",
+        "--tolerances",
+        s(&tol),
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("/vehicles/0/contacts.wheels[0].deck_displacement"));
-    let o = vbi(&["diff", s(&a), s(&b), "--topic", MIDSPAN, "--field", "displacement", "--tolerances", s(&tol)]);
+    let o = vbi(&[
+        "diff",
+        s(&a),
+        s(&b),
+        "--topic",
+        MIDSPAN,
+        "--field",
+        "displacement",
+        "--tolerances",
+        s(&tol),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     std::fs::write(&tol, "rtol = 1e-3\nbogus = 1\n").expect("write");
     let o = vbi(&["diff", s(&a), s(&b), "--tolerances", s(&tol)]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("tol.toml") && text(&o).contains("bogus"), "{}", text(&o));
+    assert!(
+        text(&o).contains("tol.toml") && text(&o).contains("bogus"),
+        "{}",
+        text(&o)
+    );
 
     // JSON for machines: the same figures; config differences key by key.
     let o = vbi(&["diff", s(&a), s(&b), "--json", "--topic", MIDSPAN]);
@@ -577,11 +749,26 @@ fn tolerances_json_and_plot_from_the_command_line() {
 
     // An SVG overlay of the worst fields.
     let svg = dir.join("worst.svg");
-    let o = vbi(&["diff", s(&a), s(&b), "--plot", s(&svg), "--plot-fields", "3"]);
+    let o = vbi(&[
+        "diff",
+        s(&a),
+        s(&b),
+        "--plot",
+        s(&svg),
+        "--plot-fields",
+        "3",
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let drawing = std::fs::read_to_string(&svg).expect("svg written");
-    assert!(drawing.starts_with("<svg"), "{}", &drawing[..80.min(drawing.len())]);
-    assert!(drawing.matches("<polyline").count() >= 6, "two lines per panel");
+    assert!(
+        drawing.starts_with("<svg"),
+        "{}",
+        &drawing[..80.min(drawing.len())]
+    );
+    assert!(
+        drawing.matches("<polyline").count() >= 6,
+        "two lines per panel"
+    );
 }
 
 #[test]
@@ -597,5 +784,10 @@ fn the_report_explains_differences_in_its_table() {
     assert!(report.to_table(true).contains("\x1b[1;31mDIFF"));
     // Worst first.
     let ratios: Vec<(bool, f64)> = report.fields.iter().map(|f| (f.within, f.ratio)).collect();
-    assert!(ratios.windows(2).all(|w| (w[0].0, -w[0].1) <= (w[1].0, -w[1].1)), "{ratios:?}");
+    assert!(
+        ratios
+            .windows(2)
+            .all(|w| (w[0].0, -w[0].1) <= (w[1].0, -w[1].1)),
+        "{ratios:?}"
+    );
 }

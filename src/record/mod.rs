@@ -20,8 +20,8 @@ mod scan;
 mod table;
 pub mod topics;
 
-pub(crate) use scan::chunk_content;
 pub use error::RecordError;
 pub use inspect::{inspect, RecordingInfo};
 pub use mcap_sink::{ChannelId, McapSink};
+pub(crate) use scan::chunk_content;
 pub use topics::Topic;

@@ -229,10 +229,12 @@ impl Aligner {
 fn interpolate(v0: &[Option<f64>], v1: &[Option<f64>], w: f64) -> Vec<Option<f64>> {
     let n = v0.len().max(v1.len());
     (0..n)
-        .map(|i| match (v0.get(i).copied().flatten(), v1.get(i).copied().flatten()) {
-            (Some(a), Some(b)) => Some(if a == b { a } else { a + w * (b - a) }),
-            _ => None,
-        })
+        .map(
+            |i| match (v0.get(i).copied().flatten(), v1.get(i).copied().flatten()) {
+                (Some(a), Some(b)) => Some(if a == b { a } else { a + w * (b - a) }),
+                _ => None,
+            },
+        )
         .collect()
 }
 
@@ -318,7 +320,9 @@ impl PositionClock {
         let row = self
             .flattener
             .flatten(m.data, &mut self.table)
-            .map_err(|reason| self.error(format!("a message at {t} ns does not decode: {reason}")))?;
+            .map_err(|reason| {
+                self.error(format!("a message at {t} ns does not decode: {reason}"))
+            })?;
         let Some(x) = row.first().copied().flatten() else {
             return Err(self.error(format!("the message at {t} ns has no position")));
         };
@@ -380,7 +384,11 @@ mod tests {
     }
 
     /// Runs `a` and `b` (key, value) through an aligner, merged by key.
-    fn align(coarse: usize, a: &[(f64, f64)], b: &[(f64, f64)]) -> (Vec<(f64, f64, f64)>, AlignStats) {
+    fn align(
+        coarse: usize,
+        a: &[(f64, f64)],
+        b: &[(f64, f64)],
+    ) -> (Vec<(f64, f64, f64)>, AlignStats) {
         let mut merged: Vec<(f64, usize, f64)> = a
             .iter()
             .map(|&(k, v)| (k, 0, v))
@@ -401,7 +409,9 @@ mod tests {
     fn the_finer_run_is_interpolated_onto_the_coarser() {
         // a: every 2 from 0 to 8 (coarse); b = 10 k on every 1 from 1 to 9.
         let a: Vec<_> = (0..5).map(|i| (2.0 * i as f64, -1.0)).collect();
-        let b: Vec<_> = (1..10).map(|i| (i as f64 + 0.5, 10.0 * (i as f64 + 0.5))).collect();
+        let b: Vec<_> = (1..10)
+            .map(|i| (i as f64 + 0.5, 10.0 * (i as f64 + 0.5)))
+            .collect();
         let (pairs, stats) = align(0, &a, &b);
         // Coarse keys 2, 4, 6, 8 lie inside b's span [1.5, 9.5]; 0 does not.
         let keys: Vec<f64> = pairs.iter().map(|p| p.0).collect();

@@ -71,6 +71,9 @@ struct Side {
     count: u64,
 }
 
+/// The one message of a one-message topic: its sample and text fields.
+type DirectSample = (Sample, Vec<(String, String)>);
+
 /// A topic being compared.
 struct TopicState {
     topic: String,
@@ -81,7 +84,7 @@ struct TopicState {
     /// `None` for a one-message topic compared directly.
     aligner: Option<Aligner>,
     /// One-message topics: each side's sample and texts.
-    direct: [Option<(Sample, Vec<(String, String)>)>; 2],
+    direct: [Option<DirectSample>; 2],
     acc: Vec<FieldAccumulator>,
     /// Column → capture series index, resolved as columns appear.
     capture_cols: Vec<Option<usize>>,
@@ -98,9 +101,8 @@ pub(super) fn compare(
     capture: &CaptureSpec,
 ) -> Result<(DiffReport, Vec<Series>), ReplayError> {
     let recs = [Recording::open(a)?, Recording::open(b)?];
-    let selected = |topic: &str| {
-        options.topics.is_empty() || options.topics.iter().any(|g| g.matches(topic))
-    };
+    let selected =
+        |topic: &str| options.topics.is_empty() || options.topics.iter().any(|g| g.matches(topic));
 
     // Channels by topic, per recording; non-protobuf ones skipped.
     let mut skipped = Vec::new();
@@ -332,7 +334,12 @@ fn position_clock(rec: &Recording) -> Result<PositionClock, ReplayError> {
     }
     let stream = rec.messages(Some(BTreeSet::from([channel.id])))?;
     let table = FieldTable::new(vec![Glob::new(POSITION_FIELD)]);
-    PositionClock::new(rec.path(), stream, Flattener::new(descriptor, 0, false), table)
+    PositionClock::new(
+        rec.path(),
+        stream,
+        Flattener::new(descriptor, 0, false),
+        table,
+    )
 }
 
 fn side_name(side: usize) -> &'static str {
@@ -376,8 +383,17 @@ impl TopicState {
                     self.acc[id].raw(side, to_report(at), *v);
                 }
             }
-            let texts = self.flatteners[side].texts().map(<[_]>::to_vec).unwrap_or_default();
-            self.direct[side] = Some((Sample { key: at, values: row }, texts));
+            let texts = self.flatteners[side]
+                .texts()
+                .map(<[_]>::to_vec)
+                .unwrap_or_default();
+            self.direct[side] = Some((
+                Sample {
+                    key: at,
+                    values: row,
+                },
+                texts,
+            ));
             return;
         }
         let Some(key) = key else {
@@ -402,9 +418,9 @@ impl TopicState {
         aligner.push(side, Sample { key, values: row }, &mut |key, a, b| {
             let at = to_report(key);
             let n = a.len().max(b.len());
-            for id in 0..n {
+            for (id, field) in acc.iter_mut().enumerate().take(n) {
                 let (va, vb) = (a.get(id).copied().flatten(), b.get(id).copied().flatten());
-                acc[id].pair(at, va, vb);
+                field.pair(at, va, vb);
                 if let (Some(Some(s)), Some(va), Some(vb)) = (cols.get(id), va, vb) {
                     let stride = strides.get(*s).copied().unwrap_or(0).max(1);
                     if *paired % stride == 0 {

@@ -21,7 +21,9 @@
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
-use prost_reflect::{DescriptorPool, DynamicMessage, MapKey, MessageDescriptor, ReflectMessage, Value};
+use prost_reflect::{
+    DescriptorPool, DynamicMessage, MapKey, MessageDescriptor, ReflectMessage, Value,
+};
 
 use super::reader::SchemaRecord;
 use super::tolerance::Glob;

@@ -64,7 +64,8 @@ impl GoldenManifest {
             reason,
         };
         let text = std::fs::read_to_string(path).map_err(|e| error(e.to_string()))?;
-        let mut manifest: GoldenManifest = toml::from_str(&text).map_err(|e| error(e.to_string()))?;
+        let mut manifest: GoldenManifest =
+            toml::from_str(&text).map_err(|e| error(e.to_string()))?;
         if !(manifest.rtol >= 0.0 && manifest.atol >= 0.0) {
             return Err(error("rtol and atol must be ≥ 0".to_owned()));
         }

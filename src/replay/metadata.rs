@@ -46,7 +46,9 @@ pub fn metadata_diff(a: &MetadataRecords, b: &MetadataRecords) -> Vec<MetadataDi
                 continue;
             }
             if name == RUN_RECORD && key == CONFIG_KEY {
-                if let (Some(ta), Some(tb)) = (va.and_then(|v| flat_toml(v)), vb.and_then(|v| flat_toml(v))) {
+                if let (Some(ta), Some(tb)) =
+                    (va.and_then(|v| flat_toml(v)), vb.and_then(|v| flat_toml(v)))
+                {
                     config_diff(name, &ta, &tb, &mut out);
                     continue;
                 }

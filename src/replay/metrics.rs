@@ -174,8 +174,20 @@ mod tests {
         assert!((f.rms_diff - (1.25f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((f.rel_l2 - (1.25f64 / 14.0).sqrt()).abs() < 1e-15);
         assert_eq!(f.scale, 3.0);
-        assert_eq!(f.peaks[0], Some(Peak { value: 3.0, at: 2.0 }));
-        assert_eq!(f.peaks[1], Some(Peak { value: 2.5, at: 1.0 }));
+        assert_eq!(
+            f.peaks[0],
+            Some(Peak {
+                value: 3.0,
+                at: 2.0
+            })
+        );
+        assert_eq!(
+            f.peaks[1],
+            Some(Peak {
+                value: 2.5,
+                at: 1.0
+            })
+        );
     }
 
     #[test]

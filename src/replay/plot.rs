@@ -74,10 +74,15 @@ fn draw(
         super::Alignment::Position => "x of vehicle 0",
     };
     let label = |p: &Path| {
-        p.file_name()
-            .map_or_else(|| p.display().to_string(), |s| s.to_string_lossy().into_owned())
+        p.file_name().map_or_else(
+            || p.display().to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        )
     };
-    let (label_a, label_b) = (format!("a: {}", label(&report.a)), format!("b: {}", label(&report.b)));
+    let (label_a, label_b) = (
+        format!("a: {}", label(&report.a)),
+        format!("b: {}", label(&report.b)),
+    );
     for ((panel, field), s) in panels.iter().zip(chosen).zip(series) {
         let points = &s.points;
         let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -96,7 +101,11 @@ fn draw(
         if x1 <= x0 {
             x1 = x0 + 1.0;
         }
-        let pad = if y1 > y0 { 0.05 * (y1 - y0) } else { y0.abs().max(1.0) * 0.05 };
+        let pad = if y1 > y0 {
+            0.05 * (y1 - y0)
+        } else {
+            y0.abs().max(1.0) * 0.05
+        };
         let (y0, y1) = (y0 - pad, y1 + pad);
         let caption = format!(
             "{}   max|a−b| = {:.3e} at {:.4} {}, rel L2 = {:.3e}",

@@ -158,8 +158,8 @@ impl Recording {
                 )));
             }
             recording.data_end = summary_start;
-            let summary = read_range(&mut file, summary_start, footer_start - summary_start)
-                .map_err(io)?;
+            let summary =
+                read_range(&mut file, summary_start, footer_start - summary_start).map_err(io)?;
             if summary_crc != 0 {
                 let mut hasher = crc32fast::Hasher::new();
                 hasher.update(&summary);
@@ -666,7 +666,7 @@ impl MessageStream {
             Err(e) => return Err(self.corrupt(format!("chunk at byte {offset}: {e}"))),
         };
         let content = crate::record::chunk_content(&header, &data)
-            .map_err(|e| self.corrupt(format!("chunk at byte {offset}: {e}")))?
+            .map_err(|e| self.corrupt(format!("chunk at byte {offset}: {}", with_source(&e))))?
             .into_owned();
         let mut entries = Vec::new();
         let filter = self.filter.as_ref();
@@ -731,9 +731,7 @@ impl MessageStream {
         }
         let mut prefix = [0u8; RECORD_PREFIX_LEN];
         if self.data_end - at < RECORD_PREFIX_LEN as u64 {
-            return Err(self.corrupt(format!(
-                "the record at byte {at} overruns the data section"
-            )));
+            return Err(self.corrupt(format!("the record at byte {at} overruns the data section")));
         }
         self.reader
             .read_exact(&mut prefix)
@@ -781,7 +779,11 @@ impl MessageStream {
                         entry.channel
                     )));
                 }
-                if self.filter.as_ref().is_some_and(|f| !f.contains(&entry.channel)) {
+                if self
+                    .filter
+                    .as_ref()
+                    .is_some_and(|f| !f.contains(&entry.channel))
+                {
                     return Ok(None);
                 }
                 let entry = Entry {
@@ -842,11 +844,13 @@ fn for_each_record<E>(
         let Some(prefix) = buf.get(at..at + RECORD_PREFIX_LEN) else {
             return Err(overrun);
         };
-        let length = usize::try_from(le_u64(&prefix[1..])).map_err(|_| RecordsError::Overrun {
-            offset: at,
-        })?;
+        let length = usize::try_from(le_u64(&prefix[1..]))
+            .map_err(|_| RecordsError::Overrun { offset: at })?;
         let start = at + RECORD_PREFIX_LEN;
-        let Some(body) = start.checked_add(length).and_then(|end| buf.get(start..end)) else {
+        let Some(body) = start
+            .checked_add(length)
+            .and_then(|end| buf.get(start..end))
+        else {
             return Err(overrun);
         };
         f(at, prefix[0], body).map_err(RecordsError::Inner)?;
@@ -869,6 +873,14 @@ fn read_library(file: &mut File) -> std::io::Result<String> {
     match mcap::parse_record(op::HEADER, &body[..n]) {
         Ok(Record::Header(h)) => Ok(h.library),
         _ => Ok(String::new()),
+    }
+}
+
+/// An mcap error with its cause (its `Io` variant alone says only "I/O error").
+fn with_source(e: &mcap::McapError) -> String {
+    match std::error::Error::source(e) {
+        Some(source) => format!("{e}: {source}"),
+        None => e.to_string(),
     }
 }
 

@@ -291,17 +291,18 @@ impl DiffReport {
                     }
                 }
                 for d in &t.texts {
-                    let _ = writeln!(
-                        out,
-                        "  {}.{}: a {:?}, b {:?}",
-                        t.topic, d.field, d.a, d.b
-                    );
+                    let _ = writeln!(out, "  {}.{}: a {:?}, b {:?}", t.topic, d.field, d.a, d.b);
                 }
             }
         }
         if !self.fields.is_empty() {
             let names: Vec<String> = self.fields.iter().map(FieldDiff::name).collect();
-            let width = names.iter().map(|n| n.chars().count()).max().unwrap_or(5).max(5);
+            let width = names
+                .iter()
+                .map(|n| n.chars().count())
+                .max()
+                .unwrap_or(5)
+                .max(5);
             let unit = &self.unit;
             let _ = writeln!(
                 out,
