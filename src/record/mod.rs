@@ -23,4 +23,5 @@ pub mod topics;
 pub use error::RecordError;
 pub use inspect::{inspect, RecordingInfo};
 pub use mcap_sink::{ChannelId, McapSink};
+pub(crate) use scan::chunk_content;
 pub use topics::Topic;
