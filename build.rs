@@ -1,17 +1,23 @@
-//! Compiles `schemas/vbi/*.proto` with protox (pure Rust, no system `protoc`):
-//! prost types go to `$OUT_DIR/vbi.rs`, and the encoded `FileDescriptorSet`
-//! (every vbi file plus its imports, with source info so field comments and
-//! units travel inside each recording) to `$OUT_DIR/vbi_descriptor.bin`.
+//! Compiles `schemas/vbi/*.proto` and the vendored Foxglove schemas
+//! `schemas/foxglove/*.proto` with protox (pure Rust, no system `protoc`):
+//! prost types go to `$OUT_DIR/vbi.rs` and `$OUT_DIR/foxglove.rs`, and the
+//! encoded `FileDescriptorSet` (every file plus its imports, e.g.
+//! `google/protobuf/timestamp.proto`, with source info so field comments and
+//! units travel inside each recording) to `$OUT_DIR/vbi_descriptor.bin` (the
+//! vbi package alone) and `$OUT_DIR/foxglove_descriptor.bin`.
 
 use std::path::{Path, PathBuf};
 
 const SCHEMA_ROOT: &str = "schemas";
 const SCHEMA_DIR: &str = "schemas/vbi";
+/// Foxglove well-known message types the 3-D scene channels use.
+const FOXGLOVE_DIR: &str = "schemas/foxglove";
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("cargo:rerun-if-changed=build.rs");
     // A directory here makes cargo re-run when any file below it changes.
     println!("cargo:rerun-if-changed={SCHEMA_DIR}");
+    println!("cargo:rerun-if-changed={FOXGLOVE_DIR}");
     let manifest_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
     std::env::set_current_dir(&manifest_dir)?;
     if !Path::new(SCHEMA_DIR).is_dir() {
@@ -26,32 +32,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
 
-    // Sorted so the descriptor set, hence every recording, is byte-stable.
-    let mut files: Vec<PathBuf> = std::fs::read_dir(SCHEMA_DIR)?
-        .filter_map(|entry| entry.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|ext| ext == "proto"))
-        .map(|p| {
-            p.strip_prefix(SCHEMA_ROOT)
-                .map(Path::to_path_buf)
-                .unwrap_or(p)
-        })
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(format!("no .proto files in {SCHEMA_DIR}").into());
-    }
-
-    let mut compiler = protox::Compiler::new([SCHEMA_ROOT])?;
-    compiler
-        .include_source_info(true)
-        .include_imports(true)
-        .open_files(&files)?;
     let out_dir = PathBuf::from(std::env::var("OUT_DIR")?);
-    std::fs::write(
-        out_dir.join("vbi_descriptor.bin"),
-        compiler.encode_file_descriptor_set(),
-    )?;
-    let fds = compiler.file_descriptor_set();
+    let mut fds = compile(&proto_files(SCHEMA_DIR)?, &out_dir.join("vbi_descriptor.bin"))?;
+    // The Foxglove set is kept apart so the vbi set stays one package.
+    let foxglove = proto_files(FOXGLOVE_DIR)?;
+    fds.file
+        .extend(compile(&foxglove, &out_dir.join("foxglove_descriptor.bin"))?.file);
 
     prost_build::Config::new()
         .enable_type_names()
@@ -62,4 +48,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )
         .compile_fds(fds)?;
     Ok(())
+}
+
+/// Compiles `files` (with their imports and source info) and writes the
+/// encoded `FileDescriptorSet` to `out`.
+fn compile(
+    files: &[PathBuf],
+    out: &Path,
+) -> Result<protox::prost_reflect::prost_types::FileDescriptorSet, Box<dyn std::error::Error>> {
+    let mut compiler = protox::Compiler::new([SCHEMA_ROOT])?;
+    compiler
+        .include_source_info(true)
+        .include_imports(true)
+        .open_files(files)?;
+    std::fs::write(out, compiler.encode_file_descriptor_set())?;
+    Ok(compiler.file_descriptor_set())
+}
+
+/// The `.proto` files of `dir`, as paths relative to [`SCHEMA_ROOT`],
+/// sorted so the descriptor set, hence every recording, is byte-stable.
+fn proto_files(dir: &str) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|ext| ext == "proto"))
+        .map(|p| {
+            p.strip_prefix(SCHEMA_ROOT)
+                .map(Path::to_path_buf)
+                .unwrap_or(p)
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(format!("no .proto files in {dir}").into());
+    }
+    Ok(files)
 }

@@ -1,5 +1,6 @@
 //! The typed channels: prost types generated from `schemas/vbi/*.proto` by
-//! `build.rs`, and the encoded `FileDescriptorSet` every MCAP schema record
+//! `build.rs`, the Foxglove scene types of `schemas/foxglove/*.proto` in
+//! [`foxglove`], and the encoded `FileDescriptorSet` every MCAP schema record
 //! carries. Field units are documented in the schemas (and so on each field).
 //!
 //! Not for: writing or reading files (see [`super::mcap_sink`], [`super::inspect`](mod@super::inspect)).
@@ -11,12 +12,26 @@ mod generated {
 
 pub use generated::*;
 
+/// Foxglove's well-known message types (`foxglove.SceneUpdate`,
+/// `foxglove.FrameTransform` and their parts), generated from the vendored
+/// schemas in `schemas/foxglove/`; timestamps are `prost_types` ones.
+#[allow(missing_docs)]
+pub mod foxglove {
+    include!(concat!(env!("OUT_DIR"), "/foxglove.rs"));
+}
+
 /// Encoded `google.protobuf.FileDescriptorSet` of every `vbi` schema file and
 /// its imports (with source info, so field comments and units are in every
 /// recording). Each MCAP schema record holds the part of it that its message
 /// type needs ([`DescriptorIndex::schema_for`]).
 pub const FILE_DESCRIPTOR_SET: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/vbi_descriptor.bin"));
+
+/// Encoded `google.protobuf.FileDescriptorSet` of the vendored Foxglove
+/// schemas (`schemas/foxglove/`) and their imports
+/// (`google/protobuf/timestamp.proto`, `duration.proto`).
+pub const FOXGLOVE_DESCRIPTOR_SET: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/foxglove_descriptor.bin"));
 
 /// The message types of a `FileDescriptorSet`, and for each the minimal
 /// set an MCAP schema record needs (the file that defines it plus its
@@ -29,12 +44,14 @@ pub struct DescriptorIndex {
 }
 
 impl DescriptorIndex {
-    /// Index of the vbi schemas, [`FILE_DESCRIPTOR_SET`].
+    /// Index of every schema a vbi recording may carry: the vbi schemas,
+    /// [`FILE_DESCRIPTOR_SET`], and the Foxglove scene schemas,
+    /// [`FOXGLOVE_DESCRIPTOR_SET`].
     ///
     /// # Errors
     /// Only if the embedded bytes are damaged (a build bug).
     pub fn vbi() -> Result<Self, prost::DecodeError> {
-        Self::decode(FILE_DESCRIPTOR_SET)
+        Self::decode_sets(&[FILE_DESCRIPTOR_SET, FOXGLOVE_DESCRIPTOR_SET])
     }
 
     /// Index of a binary `FileDescriptorSet`.
@@ -42,9 +59,26 @@ impl DescriptorIndex {
     /// # Errors
     /// The bytes are not a `FileDescriptorSet`.
     pub fn decode(descriptor_set: &[u8]) -> Result<Self, prost::DecodeError> {
-        let fds: prost_types::FileDescriptorSet = prost::Message::decode(descriptor_set)?;
+        Self::decode_sets(&[descriptor_set])
+    }
+
+    /// Index of several binary `FileDescriptorSet`s taken as one (a file
+    /// present in more than one is kept once, from the first).
+    ///
+    /// # Errors
+    /// One of them is not a `FileDescriptorSet`.
+    pub fn decode_sets(descriptor_sets: &[&[u8]]) -> Result<Self, prost::DecodeError> {
+        let mut files: Vec<prost_types::FileDescriptorProto> = Vec::new();
+        for set in descriptor_sets {
+            let fds: prost_types::FileDescriptorSet = prost::Message::decode(*set)?;
+            for file in fds.file {
+                if !files.iter().any(|f| f.name() == file.name()) {
+                    files.push(file);
+                }
+            }
+        }
         let mut messages = Vec::new();
-        for (i, file) in fds.file.iter().enumerate() {
+        for (i, file) in files.iter().enumerate() {
             let package = file.package();
             let prefix = if package.is_empty() {
                 String::new()
@@ -56,10 +90,7 @@ impl DescriptorIndex {
             }
         }
         messages.sort();
-        Ok(Self {
-            files: fds.file,
-            messages,
-        })
+        Ok(Self { files, messages })
     }
 
     /// Full names (`package.Message`, nested types included, e.g.
@@ -147,7 +178,21 @@ mod tests {
     #[test]
     fn the_index_lists_every_vbi_message_and_subsets_by_file() {
         let index = DescriptorIndex::vbi().expect("embedded descriptor set");
-        let names: Vec<&str> = index.message_names().collect();
+        let names: Vec<&str> = index
+            .message_names()
+            .filter(|n| n.starts_with("vbi."))
+            .collect();
+        assert!(index.contains("foxglove.SceneUpdate"));
+        assert!(index.contains("foxglove.FrameTransform"));
+        let scene = index.schema_for("foxglove.SceneUpdate").expect("known");
+        let scene: prost_types::FileDescriptorSet =
+            prost::Message::decode(scene.as_slice()).expect("decodes");
+        let scene_files: Vec<&str> = scene.file.iter().map(|f| f.name()).collect();
+        // Imports first, each once, ending with the file that defines the type.
+        assert_eq!(scene_files.last(), Some(&"foxglove/SceneUpdate.proto"));
+        // Every foxglove file but FrameTransform, plus duration and timestamp.
+        assert_eq!(scene_files.len(), 19, "{scene_files:?}");
+        assert!(scene_files.contains(&"google/protobuf/timestamp.proto"));
         assert_eq!(
             names,
             [
