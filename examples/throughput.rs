@@ -60,6 +60,7 @@ fn main() -> anyhow::Result<()> {
                 output: &out,
                 progress: false,
                 interrupt: None,
+                scene_rate: vbi::run::DEFAULT_SCENE_RATE,
             };
             let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
             on_steps += outcome.summary.steps + 1;

@@ -8,10 +8,13 @@
 //!   iteration), the static reference and the stepping driver. No I/O.
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
 //! - [`record`]: protobuf channels and the MCAP sink.
+//! - [`scene`]: the 3-D view of a snapshot (Foxglove scene messages). No I/O.
+//! - [`run`]: steps a scenario and records it (channels, scene at its rate).
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
 pub mod config;
 pub mod model;
 pub mod record;
 pub mod run;
+pub mod scene;
 pub mod solver;

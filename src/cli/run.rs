@@ -1,4 +1,5 @@
-//! `vbi run CONFIG [-o OUT.mcap] [--set KEY=VALUE]... [--method coupled] [--record-every N]`.
+//! `vbi run CONFIG [-o OUT.mcap] [--set KEY=VALUE]... [--method coupled] [--record-every N]
+//! [--scene-rate HZ]`.
 
 use anyhow::Context;
 use clap::Args;
@@ -24,6 +25,11 @@ pub struct RunArgs {
     /// Record one step in N (same as --set solver.record_every=N); summary figures use every step.
     #[arg(long, value_name = "N")]
     record_every: Option<u64>,
+    /// Frames per second of simulated time of the Foxglove 3-D scene
+    /// (/scene, /tf); 0 records no scene.
+    #[arg(long, value_name = "HZ", default_value_t = vbi::run::DEFAULT_SCENE_RATE,
+          value_parser = parse_scene_rate)]
+    scene_rate: f64,
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
@@ -62,6 +68,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         output: &output,
         progress: !args.quiet && std::io::stderr().is_terminal(),
         interrupt: Some(interrupt),
+        scene_rate: args.scene_rate,
     };
     let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
     let s = &outcome.summary;
@@ -80,4 +87,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         s.impact_factor, s.max_dynamic_displacement, s.max_static_displacement
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// A scene rate: a finite number of Hz ≥ 0.
+fn parse_scene_rate(text: &str) -> Result<f64, String> {
+    let rate: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of Hz"))?;
+    if rate.is_finite() && rate >= 0.0 {
+        Ok(rate)
+    } else {
+        Err(format!(
+            "{rate} Hz: the scene rate must be a finite number >= 0 (0 disables the scene)"
+        ))
+    }
 }

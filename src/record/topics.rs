@@ -9,8 +9,12 @@
 //! | `/vehicles/<i>/state`    | `vbi.VehicleState`      |
 //! | `/vehicles/<i>/contacts` | `vbi.WheelContacts`     |
 //! | `/run/summary`           | `vbi.RunSummary`        |
+//! | `/scene`                 | `foxglove.SceneUpdate`  |
+//! | `/tf`                    | `foxglove.FrameTransform` |
 //!
-//! `<i>` is the 0-based vehicle index in configuration order.
+//! `<i>` is the 0-based vehicle index in configuration order. `/scene` and
+//! `/tf` are the 3-D view for Foxglove (see [`crate::scene`]), written at the
+//! scene rate rather than every recorded step.
 
 use std::fmt;
 
@@ -26,6 +30,8 @@ pub const SCHEMA_ENCODING: &str = "protobuf";
 const MIDSPAN: &str = "/bridge/midspan";
 const MODAL: &str = "/bridge/modal";
 const RUN_SUMMARY: &str = "/run/summary";
+const SCENE: &str = "/scene";
+const TF: &str = "/tf";
 const VEHICLES_PREFIX: &str = "/vehicles/";
 const VEHICLE_STATE_SUFFIX: &str = "/state";
 const VEHICLE_CONTACTS_SUFFIX: &str = "/contacts";
@@ -43,6 +49,12 @@ pub enum Topic {
     VehicleContacts(usize),
     /// `/run/summary` → [`proto::RunSummary`], one message at the end of a run.
     RunSummary,
+    /// `/scene` → [`proto::foxglove::SceneUpdate`]: deck, vehicles and
+    /// contact forces drawn for Foxglove's 3-D panel.
+    Scene,
+    /// `/tf` → [`proto::foxglove::FrameTransform`]: the pose of each
+    /// vehicle's frame in the bridge frame, one message per vehicle.
+    Tf,
 }
 
 impl Topic {
@@ -54,6 +66,8 @@ impl Topic {
             Topic::VehicleState(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_STATE_SUFFIX}"),
             Topic::VehicleContacts(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_CONTACTS_SUFFIX}"),
             Topic::RunSummary => RUN_SUMMARY.to_owned(),
+            Topic::Scene => SCENE.to_owned(),
+            Topic::Tf => TF.to_owned(),
         }
     }
 
@@ -66,6 +80,8 @@ impl Topic {
             Topic::VehicleState(_) => proto::VehicleState::full_name(),
             Topic::VehicleContacts(_) => proto::WheelContacts::full_name(),
             Topic::RunSummary => proto::RunSummary::full_name(),
+            Topic::Scene => proto::foxglove::SceneUpdate::full_name(),
+            Topic::Tf => proto::foxglove::FrameTransform::full_name(),
         }
     }
 
@@ -76,6 +92,8 @@ impl Topic {
             MIDSPAN => return Some(Topic::Midspan),
             MODAL => return Some(Topic::Modal),
             RUN_SUMMARY => return Some(Topic::RunSummary),
+            SCENE => return Some(Topic::Scene),
+            TF => return Some(Topic::Tf),
             _ => {}
         }
         let rest = topic.strip_prefix(VEHICLES_PREFIX)?;
@@ -117,6 +135,8 @@ mod tests {
             Topic::VehicleState(12),
             Topic::VehicleContacts(3),
             Topic::RunSummary,
+            Topic::Scene,
+            Topic::Tf,
         ] {
             assert_eq!(Topic::parse(&topic.name()), Some(topic));
         }
@@ -138,5 +158,8 @@ mod tests {
         assert_eq!(Topic::VehicleContacts(1).schema_name(), "vbi.WheelContacts");
         assert_eq!(Topic::RunSummary.schema_name(), "vbi.RunSummary");
         assert_eq!(Topic::VehicleContacts(7).name(), "/vehicles/7/contacts");
+        assert_eq!(Topic::Scene.schema_name(), "foxglove.SceneUpdate");
+        assert_eq!(Topic::Tf.schema_name(), "foxglove.FrameTransform");
+        assert_eq!((Topic::Scene.name(), Topic::Tf.name()), ("/scene".into(), "/tf".into()));
     }
 }

@@ -1,5 +1,6 @@
 //! Executing a scenario: steps the solver, tracks the summary figures on
-//! every step, and records decimated channels into an MCAP file. A run that
+//! every step, and records decimated channels into an MCAP file, plus the
+//! 3-D scene (`/scene`, `/tf`) at the scene rate of simulated time. A run that
 //! fails or is interrupted part-way still closes a valid recording whose
 //! summary says why.
 
@@ -8,6 +9,7 @@ mod recorder;
 use crate::config::{LoadedConfig, Scenario};
 use crate::record::proto::{RunSummary, Status};
 use crate::record::{McapSink, RecordError};
+use crate::scene::SceneError;
 use crate::solver::coupled::CoupledStepper;
 use crate::solver::probe::PeakTracker;
 use crate::solver::{SolverError, Stepper};
@@ -33,6 +35,15 @@ pub enum RunError {
         /// The (valid) recording.
         path: PathBuf,
     },
+    /// The scene rate is not a number of Hz ≥ 0 (nothing was written).
+    #[error("scene rate {rate} Hz: must be a finite number >= 0 (0 disables the 3-D scene)")]
+    SceneRate {
+        /// The rejected rate [Hz].
+        rate: f64,
+    },
+    /// The 3-D scene could not be built (nothing was written).
+    #[error("3-D scene: {0}")]
+    Scene(#[from] SceneError),
     /// Interrupted from outside (Ctrl-C); the recording is valid and says so.
     #[error("interrupted at t = {time:.6} s; the partial run is recorded in {}", path.display())]
     Interrupted {
@@ -51,7 +62,14 @@ pub struct RunOptions<'a> {
     pub progress: bool,
     /// Set to stop the run early (e.g. by a Ctrl-C handler).
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Frames per second of simulated time of the 3-D scene (`/scene`,
+    /// `/tf`) [Hz]; 0 disables it. [`DEFAULT_SCENE_RATE`] is the CLI's default.
+    pub scene_rate: f64,
 }
+
+/// Default scene rate [Hz of simulated time]: smooth playback at real
+/// speed, a few frames per crossing of a short model bridge.
+pub const DEFAULT_SCENE_RATE: f64 = 30.0;
 
 /// What a completed run reports.
 #[derive(Clone, Debug)]
@@ -71,8 +89,18 @@ pub fn execute(
     loaded: &LoadedConfig,
     opts: &RunOptions,
 ) -> Result<RunOutcome, RunError> {
+    if !(opts.scene_rate.is_finite() && opts.scene_rate >= 0.0) {
+        return Err(RunError::SceneRate {
+            rate: opts.scene_rate,
+        });
+    }
     let mut sink = McapSink::create(opts.output)?;
-    let mut recorder = Recorder::new(&mut sink, scenario)?;
+    // A failure here drops the sink, which deletes its partial file.
+    let mut recorder = match Recorder::new(&mut sink, scenario, opts.scene_rate) {
+        Ok(r) => r,
+        Err(recorder::SetupError::Record(e)) => return Err(e.into()),
+        Err(recorder::SetupError::Scene(e)) => return Err(e.into()),
+    };
     recorder.write_header(&mut sink, scenario, loaded)?;
 
     let mut stepper: Box<dyn Stepper> = match scenario.method {
@@ -99,6 +127,8 @@ pub fn execute(
     let bar = opts.progress.then(|| progress_bar(scenario.steps + 1));
     let started = Instant::now();
     let every = scenario.record_every.max(1);
+    // One integer compare per step between scene frames.
+    let mut next_scene = recorder.next_scene_step();
     for k in 0..=scenario.steps {
         if let Err(e) = stepper.advance() {
             return fail(sink, &mut recorder, scenario, peaks, k, e, opts);
@@ -109,7 +139,8 @@ pub fn execute(
         peaks.update(snap.time, w, w_static);
         extremes.update(w_ddot, &snap.contact_force);
         let record = k % every == 0 || k == scenario.steps;
-        if record || k % CHECK_EVERY == 0 {
+        let scene = k >= next_scene;
+        if record || scene || k % CHECK_EVERY == 0 {
             if !snap.is_sane() {
                 let e = SolverError::Diverged {
                     step: k,
@@ -142,6 +173,9 @@ pub fn execute(
         }
         if record {
             recorder.write_step(&mut sink, scenario, snap, (w, w_dot, w_ddot, w_static))?;
+        }
+        if scene {
+            next_scene = recorder.write_scene(&mut sink, snap, k)?;
         }
     }
     let wall_time = started.elapsed();

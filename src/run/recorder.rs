@@ -1,11 +1,13 @@
 //! Snapshot → protobuf channels. Channels are registered once; messages are
-//! kept and refilled in place so recording a step reuses their buffers.
+//! kept and refilled in place so recording a step reuses their buffers. The
+//! 3-D scene (`/scene`, `/tf`) is written at its own rate of simulated time.
 
 use crate::config::{LoadedConfig, Scenario};
 use crate::record::proto::{
     MidspanDeflection, ModalState, RunSummary, Status, VehicleState, WheelContact, WheelContacts,
 };
 use crate::record::{ChannelId, McapSink, RecordError, Topic};
+use crate::scene::{Scene, SceneError};
 use crate::solver::probe::PeakTracker;
 use crate::solver::problem::Snapshot;
 use std::collections::BTreeMap;
@@ -47,6 +49,19 @@ struct VehicleChannels {
     wheels: std::ops::Range<usize>,
 }
 
+/// The scene channels and when their next frame is due.
+struct SceneChannels {
+    scene: Scene,
+    scene_ch: ChannelId,
+    tf_ch: ChannelId,
+    /// Frames per second of simulated time [Hz].
+    rate: f64,
+    /// Steps per frame, 1 / (rate Δt) [-].
+    steps_per_frame: f64,
+    /// Frames written so far.
+    frames: u64,
+}
+
 pub(super) struct Recorder {
     midspan_ch: ChannelId,
     modal_ch: ChannelId,
@@ -54,6 +69,20 @@ pub(super) struct Recorder {
     midspan: MidspanDeflection,
     modal: ModalState,
     vehicles: Vec<VehicleChannels>,
+    scene: Option<SceneChannels>,
+}
+
+/// Why the recorder could not be set up.
+#[derive(Debug)]
+pub(super) enum SetupError {
+    Record(RecordError),
+    Scene(SceneError),
+}
+
+impl From<RecordError> for SetupError {
+    fn from(e: RecordError) -> Self {
+        SetupError::Record(e)
+    }
 }
 
 fn ns(t: f64) -> u64 {
@@ -61,7 +90,13 @@ fn ns(t: f64) -> u64 {
 }
 
 impl Recorder {
-    pub fn new(sink: &mut McapSink, scenario: &Scenario) -> Result<Self, RecordError> {
+    /// Registers every channel; `/scene` and `/tf` only when `scene_rate`
+    /// [Hz of simulated time, validated > 0 or 0] is above 0.
+    pub fn new(
+        sink: &mut McapSink,
+        scenario: &Scenario,
+        scene_rate: f64,
+    ) -> Result<Self, SetupError> {
         let problem = &scenario.model.problem;
         let midspan_ch = sink.add_topic(Topic::Midspan)?;
         let modal_ch = sink.add_topic(Topic::Modal)?;
@@ -97,6 +132,19 @@ impl Recorder {
             wheel += nt;
         }
         let summary_ch = sink.add_topic(Topic::RunSummary)?;
+        let scene = if scene_rate > 0.0 {
+            let scene = Scene::new(problem, &scenario.model.probe).map_err(SetupError::Scene)?;
+            Some(SceneChannels {
+                scene,
+                scene_ch: sink.add_topic(Topic::Scene)?,
+                tf_ch: sink.add_topic(Topic::Tf)?,
+                rate: scene_rate,
+                steps_per_frame: 1.0 / (scene_rate * scenario.dt),
+                frames: 0,
+            })
+        } else {
+            None
+        };
         Ok(Self {
             midspan_ch,
             modal_ch,
@@ -111,9 +159,49 @@ impl Recorder {
                 q_ddot: vec![0.0; r],
             },
             vehicles,
+            scene,
         })
     }
 
+    /// Step index of the next scene frame (`u64::MAX` without a scene):
+    /// frame j is drawn at the first step with t ≥ j / rate.
+    pub fn next_scene_step(&self) -> u64 {
+        match &self.scene {
+            Some(s) => {
+                // The small offset keeps j · steps_per_frame = 1000.0000001
+                // (an exact 1000 in decimal) on step 1000.
+                let at = (s.frames as f64 * s.steps_per_frame - 1e-6).ceil();
+                if at.is_finite() && at >= 0.0 {
+                    at as u64
+                } else {
+                    u64::MAX
+                }
+            }
+            None => u64::MAX,
+        }
+    }
+
+    /// Draws the scene of `snap` and writes it on `/scene`, and each
+    /// vehicle's frame on `/tf`, all stamped with the snapshot's time.
+    /// Returns the step of the next frame, always after `step` (the index of `snap`).
+    pub fn write_scene(
+        &mut self,
+        sink: &mut McapSink,
+        snap: &Snapshot,
+        step: u64,
+    ) -> Result<u64, RecordError> {
+        let Some(s) = &mut self.scene else {
+            return Ok(u64::MAX);
+        };
+        let t = ns(snap.time);
+        s.scene.update(snap);
+        sink.write(s.scene_ch, t, s.scene.scene_update())?;
+        for tf in s.scene.transforms() {
+            sink.write(s.tf_ch, t, tf)?;
+        }
+        s.frames += 1;
+        Ok(self.next_scene_step().max(step + 1))
+    }
     /// Metadata record `vbi.run` and the resolved config as an attachment.
     pub fn write_header(
         &mut self,
@@ -140,6 +228,13 @@ impl Recorder {
             "vehicles".to_string(),
             scenario.model.vehicle_kinds.join(","),
         );
+        if let Some(s) = &self.scene {
+            meta.insert("scene_rate".to_string(), format!("{}", s.rate));
+            meta.insert(
+                "deformation_scale".to_string(),
+                format!("{}", s.scene.deformation_scale()),
+            );
+        }
         meta.insert("config".to_string(), loaded.resolved_toml.clone());
         sink.write_metadata("vbi.run", &meta)?;
         sink.attach(
