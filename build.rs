@@ -33,7 +33,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
 
     let out_dir = PathBuf::from(std::env::var("OUT_DIR")?);
-    let mut fds = compile(&proto_files(SCHEMA_DIR)?, &out_dir.join("vbi_descriptor.bin"))?;
+    let mut fds = compile(
+        &proto_files(SCHEMA_DIR)?,
+        &out_dir.join("vbi_descriptor.bin"),
+    )?;
     // The Foxglove set is kept apart so the vbi set stays one package.
     let foxglove = proto_files(FOXGLOVE_DIR)?;
     fds.file

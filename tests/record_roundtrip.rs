@@ -257,6 +257,8 @@ fn check_message(topic: Topic, k: u64, data: &[u8]) {
             assert_eq!(WheelContacts::decode(data).unwrap(), contacts(i, k))
         }
         Topic::RunSummary => assert_eq!(RunSummary::decode(data).unwrap(), run_summary()),
+        // The synthetic recording has no 3-D scene (tests/scene.rs covers it).
+        Topic::Scene | Topic::Tf => panic!("unexpected {topic} in the synthetic recording"),
     }
 }
 

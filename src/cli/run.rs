@@ -28,7 +28,7 @@ pub struct RunArgs {
     /// Frames per second of simulated time of the Foxglove 3-D scene
     /// (/scene, /tf); 0 records no scene.
     #[arg(long, value_name = "HZ", default_value_t = vbi::run::DEFAULT_SCENE_RATE,
-          value_parser = parse_scene_rate)]
+          value_parser = parse_scene_rate, allow_negative_numbers = true)]
     scene_rate: f64,
     /// No progress bar.
     #[arg(short, long)]

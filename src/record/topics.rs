@@ -160,6 +160,9 @@ mod tests {
         assert_eq!(Topic::VehicleContacts(7).name(), "/vehicles/7/contacts");
         assert_eq!(Topic::Scene.schema_name(), "foxglove.SceneUpdate");
         assert_eq!(Topic::Tf.schema_name(), "foxglove.FrameTransform");
-        assert_eq!((Topic::Scene.name(), Topic::Tf.name()), ("/scene".into(), "/tf".into()));
+        assert_eq!(
+            (Topic::Scene.name(), Topic::Tf.name()),
+            ("/scene".into(), "/tf".into())
+        );
     }
 }

@@ -25,8 +25,8 @@ mod vehicle;
 
 use crate::record::proto::foxglove::{
     line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
-    KeyValuePair, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
-    TextPrimitive, TriangleListPrimitive, Vector3,
+    KeyValuePair, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, TextPrimitive,
+    TriangleListPrimitive, Vector3,
 };
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::{Problem, Snapshot};
@@ -252,7 +252,14 @@ impl Scene {
                         z: road + glyph.wheel_radius,
                     };
                 }
-                set_force_arrow(arrow, x, y, road, snap.contact_force[c], self.arrow_per_newton);
+                set_force_arrow(
+                    arrow,
+                    x,
+                    y,
+                    road,
+                    snap.contact_force[c],
+                    self.arrow_per_newton,
+                );
             }
         }
     }
@@ -271,7 +278,14 @@ pub fn timestamp(t: f64) -> prost_types::Timestamp {
 /// Points `arrow` at the deck from the contact point (x, y, z_road): its
 /// tail on the drawn road, along −z for a compressive force `force` [N]
 /// (along +z for tension), `|force| · per_newton` [m] long.
-fn set_force_arrow(arrow: &mut ArrowPrimitive, x: f64, y: f64, road: f64, force: f64, per_newton: f64) {
+fn set_force_arrow(
+    arrow: &mut ArrowPrimitive,
+    x: f64,
+    y: f64,
+    road: f64,
+    force: f64,
+    per_newton: f64,
+) {
     let length = if force.is_finite() {
         force.abs() * per_newton
     } else {

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Decode every message of every channel of a vbi MCAP recording.
 
-Usage: python3 tests/python/decode_all.py PATH
+Usage: python3 tests/python/decode_all.py PATH [--require TOPIC]...
 
 Uses only the official `mcap` and `mcap-protobuf-support` packages: each
 channel's protobuf class is built from the FileDescriptorSet in its schema
@@ -14,8 +14,14 @@ and checks, for every message, that it decodes, that the decoded type is the
 channel's schema, and that re-encoding it gives back the same bytes (so no
 field was lost or unknown to the schema).
 
-Exit status: 0 all channels decoded and none is empty; 1 a channel failed or
-is empty; 2 usage or unreadable file; 3 the Python packages are missing.
+`--require TOPIC` (repeatable) also fails the check when TOPIC is not in the
+recording, e.g. `--require /scene --require /tf` for a run with the Foxglove
+3-D scene (foxglove.SceneUpdate, foxglove.FrameTransform: decoded the same
+way, from the descriptors the recording embeds).
+
+Exit status: 0 all channels decoded and none is empty; 1 a channel failed, is
+empty or a required topic is missing; 2 usage or unreadable file; 3 the Python
+packages are missing.
 """
 
 import sys
@@ -34,10 +40,19 @@ except ImportError as error:  # pragma: no cover - depends on the machine
 
 
 def main(argv):
-    if len(argv) != 2:
+    args = argv[1:]
+    required = []
+    while "--require" in args:
+        i = args.index("--require")
+        if i + 1 >= len(args):
+            args = []
+            break
+        required.append(args[i + 1])
+        del args[i : i + 2]
+    if len(args) != 1:
         print(__doc__.strip().splitlines()[2], file=sys.stderr)
         return 2
-    path = argv[1]
+    path = args[0]
     factory = DecoderFactory()
     counts = Counter()
     failures = {}  # channel id -> first error message
@@ -97,6 +112,11 @@ def main(argv):
             status = 1
         elif counts[channel_id] == 0:
             print(f"EMPTY {topic}: no messages", file=sys.stderr)
+            status = 1
+    present = {topic for topic, _ in channels.values()}
+    for topic in required:
+        if topic not in present:
+            print(f"MISSING {topic}: required but not in the recording", file=sys.stderr)
             status = 1
     return status
 
