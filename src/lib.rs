@@ -9,6 +9,8 @@
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`replay`]: reading recordings back and comparing two (`vbi diff`, golden runs).
+//! - [`scene`]: the 3-D view of a snapshot (Foxglove scene messages). No I/O.
+//! - [`run`]: steps a scenario and records it (channels, scene at its rate).
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
 pub mod config;
@@ -16,4 +18,5 @@ pub mod model;
 pub mod record;
 pub mod replay;
 pub mod run;
+pub mod scene;
 pub mod solver;
