@@ -16,6 +16,7 @@ fn main() -> anyhow::Result<()> {
         let scenario = vbi::config::build_scenario(&loaded)?;
         let output = manifest.recording(case);
         let opts = vbi::run::RunOptions {
+            scene_rate: 0.0,
             output: &output,
             progress: false,
             interrupt: None,

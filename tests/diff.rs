@@ -25,6 +25,7 @@ fn record(dir: &Path, name: &str, config: &str, overrides: &[String]) -> PathBuf
     let (loaded, scenario) = common::scenario(config, &overrides);
     let out = dir.join(format!("{name}.mcap"));
     let opts = vbi::run::RunOptions {
+        scene_rate: 0.0,
         output: &out,
         progress: false,
         interrupt: None,

@@ -294,7 +294,9 @@ impl BeamModel {
 
     /// The same K_b and M_b as (row, col, value) triplets (duplicates to be
     /// summed), for sparse storage of long beams.
-    pub fn stiffness_and_mass_triplets(&self) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+    pub fn stiffness_and_mass_triplets(
+        &self,
+    ) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
         let cap = 16 * self.element_count();
         let (mut k, mut m) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
         self.for_each_entry(|i, j, kv, mv| {
