@@ -43,6 +43,9 @@ impl Support {
     }
 }
 
+/// One matrix entry (row, column, value) of a sparse assembly.
+pub type Triplet = (usize, usize, f64);
+
 /// Cross-section properties, constant along the beam.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BeamSection {
@@ -292,11 +295,9 @@ impl BeamModel {
         (k, m)
     }
 
-    /// The same K_b and M_b as (row, col, value) triplets (duplicates to be
+    /// The same K_b and M_b as [`Triplet`]s (duplicates to be
     /// summed), for sparse storage of long beams.
-    pub fn stiffness_and_mass_triplets(
-        &self,
-    ) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+    pub fn stiffness_and_mass_triplets(&self) -> (Vec<Triplet>, Vec<Triplet>) {
         let cap = 16 * self.element_count();
         let (mut k, mut m) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
         self.for_each_entry(|i, j, kv, mv| {
