@@ -5,6 +5,7 @@ pub mod beam;
 pub mod modal;
 pub mod plate;
 pub mod roughness;
+pub mod sparse_modes;
 pub mod vehicle;
 
 /// Most element dofs that can contribute to the deck's vertical displacement at

@@ -40,6 +40,13 @@ pub enum ModalError {
         /// Columns of M.
         m_cols: usize,
     },
+    /// The Cholesky factorisation of K met a non-positive pivot: the model is a
+    /// mechanism (too few supports).
+    #[error("the stiffness matrix is not positive definite (pivot {pivot}): add supports")]
+    StiffnessNotPositiveDefinite {
+        /// Index of the failing pivot.
+        pivot: usize,
+    },
     /// The Cholesky factorisation of M met a non-positive pivot.
     #[error("the mass matrix is not positive definite (pivot {pivot})")]
     MassNotPositiveDefinite {
@@ -90,10 +97,10 @@ impl ModalBasis {
     ///
     /// faer 0.24 has no symmetric-definite generalized eigensolver (only the
     /// general QZ `generalized_eigen`, complex and unnormalised), so this
-    /// reduces to standard form: `M = L Lᵀ` (Cholesky),
-    /// `A = L⁻¹ K L⁻ᵀ` (symmetric), `A v = ω² v` (faer's self-adjoint EVD,
-    /// ascending), `φ = L⁻ᵀ v`, which is mass-normalised because `vᵀv = 1`.
-    /// Dense O(N³): fine up to a few thousand dofs.
+    /// reduces to standard form on the stiffness factor `K = L Lᵀ`:
+    /// `A = L⁻¹ M L⁻ᵀ`, `A v = v/ω²` (faer's self-adjoint EVD), `φ = L⁻ᵀ v ω`.
+    /// Dense O(N³): fine up to a few thousand dofs; beyond, see
+    /// [`super::sparse_modes`].
     ///
     /// Each mode's sign is fixed for determinism: its largest-magnitude
     /// component (the first, if several are within 1e-8 relative of the
@@ -118,15 +125,26 @@ impl ModalBasis {
             });
         }
 
-        let llt = m
-            .llt(Side::Lower)
+        // Reduce on the Cholesky factor of the stiffness, K = L Lᵀ:
+        // A = L⁻¹ M L⁻ᵀ, A v = μ v with μ = 1/ω² (the dense analogue of
+        // shift-invert at σ = 0). The wanted modes are then A's *largest*
+        // eigenvalues, so their rounding is relative to themselves; reducing on
+        // M instead leaves the lowest modes with an error of order
+        // ε·ω_max²/ω₁² (measured: residuals up to 0.9 ‖Kφ‖ on a 120-element
+        // beam, 1.3e-4 on ω₁ of a BFS plate whose twist dofs carry little mass).
+        // A massless dof is a modelling error (an infinite frequency), caught
+        // here rather than hidden behind μ = 0 modes.
+        m.llt(Side::Lower)
             .map_err(|LltError::NonPositivePivot { index }| {
                 ModalError::MassNotPositiveDefinite { pivot: index }
             })?;
+        let llt = k
+            .llt(Side::Lower)
+            .map_err(|LltError::NonPositivePivot { index }| {
+                ModalError::StiffnessNotPositiveDefinite { pivot: index }
+            })?;
         let l = llt.L();
-
-        // X = L⁻¹ K; then A = L⁻¹ Xᵀ = L⁻¹ K L⁻ᵀ (K symmetric).
-        let mut x = k.clone();
+        let mut x = m.clone();
         solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
         let mut a = x.transpose().to_owned();
         solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq);
@@ -141,22 +159,24 @@ impl ModalBasis {
         }
         let evd = SelfAdjointEigen::new(a.as_ref(), Side::Lower)
             .map_err(|_| ModalError::NoConvergence)?;
-        let s = evd.S().column_vector();
-
+        let mu = evd.S().column_vector();
+        let u = evd.U();
+        // μ ascending: the lowest frequencies are the last columns.
         let mut omega = Vec::with_capacity(r);
+        let mut phi = Mat::<f64>::zeros(n, r);
         for j in 0..r {
-            let lambda = s[j];
-            if !(lambda.is_finite() && lambda > 0.0) {
-                return Err(ModalError::NonPositiveEigenvalue {
-                    mode: j,
-                    omega_squared: lambda,
-                });
+            let col = n - 1 - j;
+            let mu_j = mu[col];
+            if !(mu_j.is_finite() && mu_j > 0.0) {
+                return Err(ModalError::MassNotPositiveDefinite { pivot: col });
             }
-            omega.push(lambda.sqrt());
+            let scale = 1.0 / mu_j.sqrt();
+            omega.push(scale);
+            for i in 0..n {
+                phi[(i, j)] = u[(i, col)] * scale;
+            }
         }
-
-        // φ = L⁻ᵀ v for the r retained eigenvectors.
-        let mut phi = evd.U().subcols(0, r).to_owned();
+        // φ = L⁻ᵀ v / √μ, mass-normalised: φᵀMφ = vᵀAv/μ = 1.
         solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
 
         let phi_rows = sign_fixed_rows(phi.as_ref());
