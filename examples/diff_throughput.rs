@@ -63,7 +63,10 @@ fn main() -> anyhow::Result<()> {
     std::fs::create_dir_all(&dir)?;
     let mut paths = Vec::new();
     for (name, dt) in [("a", "8e-6"), ("b", "7.99e-6")] {
-        let overrides = vec![format!("solver.dt={dt}"), "solver.record_every=1".to_owned()];
+        let overrides = vec![
+            format!("solver.dt={dt}"),
+            "solver.record_every=1".to_owned(),
+        ];
         let loaded = vbi::config::load(&root.join("configs/moving-force.toml"), &overrides)?;
         let scenario = vbi::config::build_scenario(&loaded)?;
         let output = dir.join(format!("{name}.mcap"));

@@ -21,8 +21,14 @@ fn fresh_runs_match_their_golden_recordings() {
     };
     for case in &manifest.cases {
         let golden = manifest.recording(case);
-        let size = std::fs::metadata(&golden).expect("golden recording exists").len();
-        assert!(size < 200_000, "{}: {size} bytes; keep goldens small", case.name);
+        let size = std::fs::metadata(&golden)
+            .expect("golden recording exists")
+            .len();
+        assert!(
+            size < 200_000,
+            "{}: {size} bytes; keep goldens small",
+            case.name
+        );
         let loaded = vbi::config::load(&root.join(&case.config), &case.set).expect("config");
         let scenario = vbi::config::build_scenario(&loaded).expect("scenario");
         let fresh = dir.join(format!("{}.mcap", case.name));
@@ -50,8 +56,22 @@ fn fresh_runs_match_their_golden_recordings() {
             .iter()
             .filter(|m| m.key.starts_with("config"))
             .collect();
-        assert!(config.is_empty(), "{}: config changed: {config:?}", case.name);
-        assert!(report.topics.len() >= 5, "{}: {} topics", case.name, report.topics.len());
-        assert!(!report.differs, "{}:\n{}", case.name, report.to_table(false));
+        assert!(
+            config.is_empty(),
+            "{}: config changed: {config:?}",
+            case.name
+        );
+        assert!(
+            report.topics.len() >= 5,
+            "{}: {} topics",
+            case.name,
+            report.topics.len()
+        );
+        assert!(
+            !report.differs,
+            "{}:\n{}",
+            case.name,
+            report.to_table(false)
+        );
     }
 }

@@ -58,7 +58,7 @@ impl Alignment {
 /// its topic's [`FieldTable`] columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
-    /// Alignment key: log time [ns] or signed position [m].
+    /// Alignment key: log time \[ns\] or signed position \[m\].
     pub key: f64,
     /// Value of each column, `None` where the message lacks it.
     pub values: Vec<Option<f64>>,
@@ -252,7 +252,7 @@ pub struct PositionClock {
     stream: MessageStream,
     flattener: Flattener,
     table: FieldTable,
-    /// Samples (log time [ns], signed position [m]) around the last query.
+    /// Samples (log time \[ns\], signed position \[m\]) around the last query.
     window: VecDeque<(u64, f64)>,
     sign: f64,
     done: bool,
@@ -298,7 +298,7 @@ impl PositionClock {
         }
     }
 
-    /// `sign · x` → x [m].
+    /// `sign · x` → x \[m\].
     pub fn sign(&self) -> f64 {
         self.sign
     }
@@ -340,7 +340,7 @@ impl PositionClock {
         Ok(true)
     }
 
-    /// The key (signed position [m]) at log time `t` [ns], interpolated
+    /// The key (signed position \[m\]) at log time `t` \[ns\], interpolated
     /// linearly; `None` outside the vehicle channel's time span.
     ///
     /// # Errors

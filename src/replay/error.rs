@@ -30,7 +30,7 @@ pub enum ReplayError {
     Truncated {
         /// The file.
         path: PathBuf,
-        /// Its size [bytes].
+        /// Its size \[bytes\].
         size: u64,
     },
     /// A record of the file is damaged (bad length, CRC, index or encoding).
@@ -66,7 +66,7 @@ pub enum ReplayError {
         topic: String,
         /// The schema (message type) name.
         schema: String,
-        /// The message's log time [ns].
+        /// The message's log time \[ns\].
         log_time_ns: u64,
         /// prost-reflect's error.
         reason: String,
@@ -82,7 +82,7 @@ pub enum ReplayError {
         path: PathBuf,
         /// The channel's topic.
         topic: String,
-        /// The first log time found out of order [ns].
+        /// The first log time found out of order \[ns\].
         log_time_ns: u64,
     },
     /// Alignment by position is impossible for this file.

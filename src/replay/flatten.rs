@@ -1,6 +1,6 @@
 //! Flattening a protobuf message, decoded from the descriptor embedded in
 //! its recording (prost-reflect), into numeric fields named by path:
-//! `displacement`, `q[3]`, `wheels[1].force`, `gains[key]` (map entries, in
+//! `displacement`, `q[3]`, `wheels\[1\].force`, `gains[key]` (map entries, in
 //! key order).
 //!
 //! Numeric means `double`, `float`, every integer type, `bool` (0 or 1) and
@@ -222,12 +222,17 @@ struct Walk<'a> {
 
 impl Walk<'_> {
     fn message(&mut self, message: &DynamicMessage) {
+        // Paths are only built when something needs them (naming a new shape,
+        // collecting texts): the common pass pushes numbers only.
+        let named = self.names.is_some() || self.texts.is_some();
         for field in message.descriptor().fields() {
             let base = self.path.len();
-            if !self.path.is_empty() {
-                self.path.push('.');
+            if named {
+                if !self.path.is_empty() {
+                    self.path.push('.');
+                }
+                self.path.push_str(field.name());
             }
-            self.path.push_str(field.name());
             let value = message.get_field(&field);
             if field.is_list() || field.is_map() {
                 self.value(&value);
@@ -264,10 +269,13 @@ impl Walk<'_> {
             Value::Bytes(_) => return,
             Value::List(items) => {
                 self.signature.push(items.len() as u32);
+                let named = self.names.is_some() || self.texts.is_some();
                 for (i, item) in items.iter().enumerate() {
                     let base = self.path.len();
-                    // Writing into a String cannot fail.
-                    let _ = write!(self.path, "[{i}]");
+                    if named {
+                        // Writing into a String cannot fail.
+                        let _ = write!(self.path, "[{i}]");
+                    }
                     self.value(item);
                     self.path.truncate(base);
                 }

@@ -40,7 +40,7 @@ pub struct GoldenCase {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoldenManifest {
-    /// Relative tolerance of every field, a fraction of its peak [1].
+    /// Relative tolerance of every field, a fraction of its peak \[1\].
     pub rtol: f64,
     /// Absolute tolerance of every field (field unit).
     pub atol: f64,

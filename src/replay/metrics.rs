@@ -22,7 +22,7 @@ use serde::Serialize;
 pub struct Peak {
     /// The value, with its sign (field unit).
     pub value: f64,
-    /// Where: time [s] or leading-vehicle position [m].
+    /// Where: time \[s\] or leading-vehicle position \[m\].
     pub at: f64,
 }
 
@@ -51,7 +51,7 @@ pub struct FieldFigures {
     pub max_at: Option<f64>,
     /// RMS of a − b (field unit).
     pub rms_diff: f64,
-    /// ‖a − b‖₂ / ‖a‖₂ [1].
+    /// ‖a − b‖₂ / ‖a‖₂ \[1\].
     pub rel_l2: f64,
     /// max max(|a|, |b|) over the aligned samples (field unit).
     pub scale: f64,

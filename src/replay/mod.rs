@@ -5,7 +5,7 @@
 //! protobuf channel from the `FileDescriptorSet` embedded in its schema
 //! record (so recordings of older schema versions and other tools' files
 //! compare too; other encodings are listed as skipped), flattens each
-//! message's numeric fields by path (`q[3]`, `wheels[1].force`), aligns the
+//! message's numeric fields by path (`q[3]`, `wheels\[1\].force`), aligns the
 //! two runs by log time or by the leading vehicle's position, interpolating
 //! the finer run onto the coarser, and accumulates per field max |a − b| and
 //! where, RMS, relative L2 and both peaks. One-message topics

@@ -16,7 +16,7 @@ use super::ReplayError;
 
 /// Most points drawn per series (one aligned sample in ⌈n / MAX_POINTS⌉).
 pub const MAX_POINTS: u64 = 2000;
-/// Width of the figure and height of one panel [SVG px].
+/// Width of the figure and height of one panel \[SVG px\].
 const WIDTH: u32 = 960;
 const PANEL_HEIGHT: u32 = 260;
 

@@ -32,14 +32,14 @@ use mcap::MAGIC;
 use super::ReplayError;
 
 /// Length of the footer record: opcode, record length, `summary_start`,
-/// `summary_offset_start`, `summary_crc` [bytes].
+/// `summary_offset_start`, `summary_crc` \[bytes\].
 const FOOTER_RECORD_LEN: u64 = 1 + 8 + 8 + 8 + 4;
-/// Length of the magic at either end of the file [bytes].
+/// Length of the magic at either end of the file \[bytes\].
 const MAGIC_LEN: u64 = MAGIC.len() as u64;
-/// Opcode and record length before every record body [bytes].
+/// Opcode and record length before every record body \[bytes\].
 const RECORD_PREFIX_LEN: usize = 1 + 8;
 /// A message record's fixed header: channel id (2), sequence (4), log time
-/// (8), publish time (8) [bytes].
+/// (8), publish time (8) \[bytes\].
 const MESSAGE_HEADER_LEN: usize = 2 + 4 + 8 + 8;
 
 /// A schema record of a recording.
@@ -82,7 +82,7 @@ enum Layout {
 #[derive(Debug, Clone)]
 pub struct Recording {
     path: PathBuf,
-    /// End of the data section: the summary start, or the footer [byte offset].
+    /// End of the data section: the summary start, or the footer \[byte offset\].
     data_end: u64,
     library: String,
     schemas: BTreeMap<u16, SchemaRecord>,
@@ -97,7 +97,7 @@ pub struct Recording {
 pub struct MessageRef<'a> {
     /// MCAP channel id.
     pub channel: u16,
-    /// Log time [ns].
+    /// Log time \[ns\].
     pub log_time: u64,
     /// Encoded message.
     pub data: &'a [u8],
@@ -475,7 +475,7 @@ impl Survey {
 struct Entry {
     log_time: u64,
     channel: u16,
-    /// Data range in the chunk content [bytes].
+    /// Data range in the chunk content \[bytes\].
     start: usize,
     end: usize,
 }

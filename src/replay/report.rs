@@ -70,7 +70,7 @@ pub struct TopicDiff {
 pub struct FieldDiff {
     /// Topic.
     pub topic: String,
-    /// Field path, e.g. `wheels[1].force`.
+    /// Field path, e.g. `wheels\[1\].force`.
     pub field: String,
     /// The figures; keys (`max_at`, peaks' `at`) in the report's unit.
     #[serde(flatten)]

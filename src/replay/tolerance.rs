@@ -82,7 +82,7 @@ impl Glob {
 /// Relative and absolute tolerance of one field (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tolerance {
-    /// Relative tolerance, a fraction of the field's largest magnitude [1].
+    /// Relative tolerance, a fraction of the field's largest magnitude \[1\].
     pub rtol: f64,
     /// Absolute tolerance, in the field's unit.
     pub atol: f64,
