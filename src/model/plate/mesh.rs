@@ -6,6 +6,7 @@
 //! (x, y) = (0, −b/2); each carries (w, w_x, w_y, w_xy). Constrained dofs are
 //! removed and the rest numbered node by node.
 
+use crate::model::beam::Triplet;
 use faer::Mat;
 use serde::Deserialize;
 
@@ -267,6 +268,33 @@ impl PlateModel {
                 let dofs = self.element_dofs(ex, ey);
                 scatter(&mut k, &ke, &dofs);
                 scatter(&mut m, &me, &dofs);
+            }
+        }
+        (k, m)
+    }
+}
+
+impl PlateModel {
+    /// The same K_b and M_b as (row, col, value) triplets, duplicates to be
+    /// summed: sparse storage for meshes far beyond dense sizes.
+    pub fn stiffness_and_mass_triplets(&self) -> (Vec<Triplet>, Vec<Triplet>) {
+        let ke = self
+            .element
+            .stiffness(self.section.flexural_rigidity(), self.section.nu);
+        let me = self.element.mass(self.section.mass_per_area());
+        let cap = self.nx * self.ny * ELEMENT_DOFS * ELEMENT_DOFS;
+        let (mut k, mut m) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
+        for ey in 0..self.ny {
+            for ex in 0..self.nx {
+                let dofs = self.element_dofs(ex, ey);
+                for (a, da) in dofs.iter().enumerate() {
+                    let Some(i) = *da else { continue };
+                    for (b, db) in dofs.iter().enumerate() {
+                        let Some(j) = *db else { continue };
+                        k.push((i, j, ke[a][b]));
+                        m.push((i, j, me[a][b]));
+                    }
+                }
             }
         }
         (k, m)
