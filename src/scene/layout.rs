@@ -11,18 +11,19 @@ use crate::solver::problem::Problem;
 /// as a deck. The chosen 1-2-5 scale gives between 40 % of it and all of it.
 pub const TARGET_DEFLECTION_FRACTION: f64 = 0.1;
 
-/// The deformation scale N for a deck of length `length` [m] whose static
-/// deflection is about `static_deflection` [m]: the largest of 1, 2, 5 × 10^k
-/// with N·|static_deflection| ≤ [`TARGET_DEFLECTION_FRACTION`]·length, and
-/// never below 1 (a scene never shrinks the motion). Returns 1 when the
-/// deflection is zero or not finite.
-pub fn nice_scale(static_deflection: f64, length: f64) -> f64 {
-    let d = static_deflection.abs();
-    if !(d.is_finite() && d > 0.0 && length.is_finite() && length > 0.0) {
-        return 1.0;
-    }
-    let raw = TARGET_DEFLECTION_FRACTION * length / d;
-    if raw <= 1.0 {
+/// Largest drawn road roughness, as a fraction of the lowest vehicle box:
+/// vehicles respond to the road with motions of its size or a couple of
+/// times it, so this keeps bouncing and pitching boxes readable on a rough
+/// road (at the price of a smaller drawn deck sag there).
+pub const ROUGHNESS_BOX_FRACTION: f64 = 0.5;
+
+/// Road profile samples taken to find its largest |r|.
+const ROUGHNESS_SAMPLES: usize = 4096;
+
+/// The largest of 1, 2, 5 × 10^k that is ≤ `raw`, and never below 1 (a
+/// scene never shrinks the motion); 1 when `raw` is not a finite number > 1.
+pub fn nice_floor(raw: f64) -> f64 {
+    if !(raw.is_finite() && raw > 1.0) {
         return 1.0;
     }
     let decade = 10f64.powf(raw.log10().floor());
@@ -33,6 +34,56 @@ pub fn nice_scale(static_deflection: f64, length: f64) -> f64 {
         }
     }
     best.max(1.0)
+}
+
+/// The deformation scale N for a deck of length `length` [m] whose static
+/// deflection is about `static_deflection` [m]: [`nice_floor`] of
+/// [`TARGET_DEFLECTION_FRACTION`]·length / |static_deflection|, so that
+/// N·|static_deflection| ≤ that fraction of the length. 1 when the
+/// deflection is zero or not finite.
+pub fn nice_scale(static_deflection: f64, length: f64) -> f64 {
+    let d = static_deflection.abs();
+    if !(d.is_finite() && d > 0.0 && length.is_finite() && length > 0.0) {
+        return 1.0;
+    }
+    nice_floor(TARGET_DEFLECTION_FRACTION * length / d)
+}
+
+/// The scale a scene of `problem` is drawn with: [`nice_floor`] of the
+/// smaller of TARGET_DEFLECTION_FRACTION·L / δ_s (δ_s from
+/// [`static_deflection_estimate`]) and ROUGHNESS_BOX_FRACTION·h / r_max (h
+/// the lowest vehicle box, r_max the largest |road roughness| between the
+/// first and last contact positions). On a smooth road only the first counts.
+pub fn automatic_scale(problem: &Problem, probe: &MidspanProbe) -> f64 {
+    let dims = Dimensions::of(problem);
+    let length = dims.length();
+    let static_deflection = static_deflection_estimate(problem, probe);
+    let mut raw = if static_deflection.is_finite() && static_deflection > 0.0 {
+        TARGET_DEFLECTION_FRACTION * length / static_deflection
+    } else {
+        f64::INFINITY
+    };
+    let r_max = roughness_amplitude(problem, dims.road_x);
+    let box_height = problem
+        .traffic
+        .iter()
+        .map(|run| super::vehicle::box_size(run, length, dims.deck_width).2)
+        .fold(f64::INFINITY, f64::min);
+    if r_max > 0.0 && box_height.is_finite() {
+        raw = raw.min(ROUGHNESS_BOX_FRACTION * box_height / r_max);
+    }
+    nice_floor(raw)
+}
+
+/// Largest |r(x)| [m] of the road profile over `road_x` [m], sampled at
+/// [`ROUGHNESS_SAMPLES`] points (0 on a smooth road).
+pub fn roughness_amplitude(problem: &Problem, road_x: (f64, f64)) -> f64 {
+    let (a, b) = road_x;
+    (0..ROUGHNESS_SAMPLES)
+        .map(|j| a + (b - a) * j as f64 / (ROUGHNESS_SAMPLES - 1) as f64)
+        .map(|x| problem.roughness.eval(x).0.abs())
+        .filter(|r| r.is_finite())
+        .fold(0.0, f64::max)
 }
 
 /// An estimate of the largest static deflection at the probe [m]: every
@@ -122,6 +173,16 @@ impl Dimensions {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nice_floors_are_one_two_five_decades() {
+        assert_eq!(nice_floor(7.0), 5.0);
+        assert_eq!(nice_floor(19.99), 10.0);
+        assert_eq!(nice_floor(20.0), 20.0);
+        assert_eq!(nice_floor(999.0), 500.0);
+        assert_eq!(nice_floor(0.3), 1.0);
+        assert_eq!(nice_floor(f64::INFINITY), 1.0);
+    }
 
     #[test]
     fn nice_scales_are_one_two_five_decades_within_the_target() {

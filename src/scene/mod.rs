@@ -120,18 +120,13 @@ const CENTRE_LINE: usize = 0;
 
 impl Scene {
     /// The scene of `problem` with the deformation scale chosen from the
-    /// static deflection at the probe ([`layout::static_deflection_estimate`],
-    /// [`layout::nice_scale`]), and the probe point among the deck samples.
+    /// static deflection at the probe and the road roughness
+    /// ([`layout::automatic_scale`]), and the probe point among the deck samples.
     ///
     /// # Errors
     /// [`SceneError::ProbeOffDeck`].
     pub fn new(problem: &Problem, probe: &MidspanProbe) -> Result<Self, SceneError> {
-        let (x0, x1) = problem.deck.x_range();
-        let scale = layout::nice_scale(
-            layout::static_deflection_estimate(problem, probe),
-            (x1 - x0).abs(),
-        );
-        Self::with_scale(problem, probe.x, scale)
+        Self::with_scale(problem, probe.x, layout::automatic_scale(problem, probe))
     }
 
     /// The scene of `problem` drawn with deformation scale `scale` [-], with

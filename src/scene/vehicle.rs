@@ -61,13 +61,8 @@ impl VehicleGlyph {
         let pitch = find(&["pitch"]);
         let z0 = v.static_equilibrium(&vec![0.0; v.contacts.len()]);
         let at = |i: Option<usize>| i.and_then(|i| z0.get(i).copied()).unwrap_or(0.0);
-        let arm = v.contacts.iter().fold(0.0f64, |m, c| m.max(c.offset.abs()));
-        let length = if arm > 0.0 {
-            LENGTH_OVER_ARM * arm
-        } else {
-            POINT_VEHICLE_FRACTION * deck_length
-        };
-        let height = 0.35 * length;
+        let size = box_size(run, deck_length, lane_width);
+        let height = size.2;
         let wheel_radius = 0.12 * height;
         Self {
             dofs,
@@ -79,7 +74,7 @@ impl VehicleGlyph {
             velocity: run.velocity,
             direction: run.direction(),
             lane: run.lane,
-            size: (length, 0.6 * lane_width, height),
+            size,
             wheel_radius,
             // Wheels, a suspension gap of a quarter of the box height, the box.
             rest_height: 2.0 * wheel_radius + 0.25 * height + 0.5 * height,
@@ -114,6 +109,23 @@ impl VehicleGlyph {
             orientation: Some(about_y(angle)),
         }
     }
+}
+
+/// Box size (length, width, height) [m] of a vehicle on a deck of length
+/// `deck_length` [m] with a drawn lane `lane_width` [m] wide: long enough to
+/// cover every contact, 0.35 of that high.
+pub(super) fn box_size(run: &VehicleRun, deck_length: f64, lane_width: f64) -> (f64, f64, f64) {
+    let arm = run
+        .vehicle
+        .contacts
+        .iter()
+        .fold(0.0f64, |m, c| m.max(c.offset.abs()));
+    let length = if arm > 0.0 {
+        LENGTH_OVER_ARM * arm
+    } else {
+        POINT_VEHICLE_FRACTION * deck_length
+    };
+    (length, 0.6 * lane_width, 0.35 * length)
 }
 
 /// Unit quaternion of a rotation by `angle` [rad] about +y.
