@@ -325,15 +325,46 @@ fn copy(
     drop_topic: Option<&str>,
     edit_schema: &dyn Fn(&str, &[u8]) -> Vec<u8>,
 ) {
+    copy_with(
+        src,
+        dst,
+        mcap::WriteOptions::new(),
+        false,
+        drop_topic,
+        edit_schema,
+    );
+}
+
+/// [`copy`] with writer options; `by_topic` writes all messages of one topic
+/// before the next, so chunks overlap in time.
+fn copy_with(
+    src: &Path,
+    dst: &Path,
+    options: mcap::WriteOptions,
+    by_topic: bool,
+    drop_topic: Option<&str>,
+    edit_schema: &dyn Fn(&str, &[u8]) -> Vec<u8>,
+) {
     let buf = std::fs::read(src).expect("read");
     let file = std::fs::File::create(dst).expect("create");
-    let mut w = mcap::Writer::new(BufWriter::new(file)).expect("writer");
+    let mut w = options.create(BufWriter::new(file)).expect("writer");
+    let summary = mcap::Summary::read(&buf)
+        .expect("summary")
+        .expect("has summary");
+    for index in &summary.metadata_indexes {
+        w.write_metadata(&mcap::read::metadata(&buf, index).expect("metadata"))
+            .expect("write metadata");
+    }
+    let mut messages: Vec<mcap::Message> = mcap::MessageStream::new(&buf)
+        .expect("mcap")
+        .map(|m| m.expect("message"))
+        .filter(|m| Some(m.channel.topic.as_str()) != drop_topic)
+        .collect();
+    if by_topic {
+        messages.sort_by(|x, y| x.channel.topic.cmp(&y.channel.topic));
+    }
     let mut channels: BTreeMap<String, u16> = BTreeMap::new();
-    for m in mcap::MessageStream::new(&buf).expect("mcap") {
-        let m = m.expect("message");
-        if Some(m.channel.topic.as_str()) == drop_topic {
-            continue;
-        }
+    for m in messages {
         let id = match channels.get(&m.channel.topic) {
             Some(&id) => id,
             None => {
@@ -362,14 +393,101 @@ fn copy(
         };
         w.write_to_known_channel(&header, &m.data).expect("write");
     }
-    let summary = mcap::Summary::read(&buf)
-        .expect("summary")
-        .expect("has summary");
-    for index in &summary.metadata_indexes {
-        w.write_metadata(&mcap::read::metadata(&buf, index).expect("metadata"))
-            .expect("write metadata");
-    }
     w.finish().expect("finish");
+}
+
+#[test]
+fn files_without_index_or_chunks_and_with_overlapping_chunks_read_the_same() {
+    let dir = common::scratch("diff-layouts");
+    let x = record(&dir, "x", "example1-case1.toml", &example1(1e-4, 2));
+    let layouts = [
+        (
+            "no-summary",
+            mcap::WriteOptions::new()
+                .emit_summary_records(false)
+                .emit_summary_offsets(false),
+            false,
+        ),
+        (
+            "unchunked",
+            mcap::WriteOptions::new().use_chunks(false),
+            false,
+        ),
+        // Small chunks written topic by topic: every chunk overlaps others in time.
+        (
+            "overlapping",
+            mcap::WriteOptions::new().chunk_size(Some(4096)),
+            true,
+        ),
+        (
+            "overlapping-no-index",
+            mcap::WriteOptions::new()
+                .chunk_size(Some(4096))
+                .emit_chunk_indexes(false),
+            true,
+        ),
+    ];
+    for (name, options, by_topic) in layouts {
+        let y = dir.join(format!("{name}.mcap"));
+        copy_with(&x, &y, options, by_topic, None, &|_, d| d.to_vec());
+        let report = diff(&x, &y, &DiffOptions::default()).expect(name);
+        assert!(!report.differs, "{name}:\n{}", report.to_table(false));
+        assert!(report.fields.len() > 50, "{name}");
+        assert!(
+            report.fields.iter().all(|f| f.figures.max_abs_diff == 0.0),
+            "{name}"
+        );
+        assert!(report.metadata.is_empty(), "{name}: {:?}", report.metadata);
+    }
+    // Unchunked and out of order: cannot be streamed in order, said so.
+    let y = dir.join("unchunked-unordered.mcap");
+    copy_with(
+        &x,
+        &y,
+        mcap::WriteOptions::new().use_chunks(false),
+        true,
+        None,
+        &|_, d| d.to_vec(),
+    );
+    let e = diff(&x, &y, &DiffOptions::default()).expect_err("out of order");
+    assert!(matches!(e, vbi::replay::ReplayError::Order { .. }), "{e}");
+    assert!(e.to_string().contains("unchunked-unordered.mcap"), "{e}");
+}
+
+#[test]
+fn damaged_bytes_anywhere_give_an_error_or_a_report_never_a_panic() {
+    let dir = common::scratch("diff-fuzz");
+    let x = record(&dir, "x", "example1-case1.toml", &example1(1e-4, 8));
+    // Without CRCs the damage reaches the record, zstd and protobuf parsers.
+    let plain = dir.join("plain.mcap");
+    let options = mcap::WriteOptions::new()
+        .calculate_chunk_crcs(false)
+        .calculate_summary_section_crc(false)
+        .calculate_data_section_crc(false)
+        .compression(None);
+    copy_with(&x, &plain, options, false, None, &|_, d| d.to_vec());
+    let (mut errors, mut reports) = (0, 0);
+    for source in [&x, &plain] {
+        let bytes = std::fs::read(source).expect("read");
+        for k in 1..60 {
+            let at = k * bytes.len() / 60;
+            let mut damaged = bytes.clone();
+            for b in &mut damaged[at..(at + 4).min(bytes.len())] {
+                *b ^= 0xa5;
+            }
+            let y = dir.join("damaged.mcap");
+            std::fs::write(&y, &damaged).expect("write");
+            match diff(&x, &y, &DiffOptions::default()) {
+                Ok(_) => reports += 1,
+                Err(e) => {
+                    assert!(e.to_string().contains("damaged.mcap"), "{e}");
+                    errors += 1;
+                }
+            }
+        }
+    }
+    println!("118 damaged files: {errors} errors, {reports} reports");
+    assert!(errors > 30, "{errors} errors");
 }
 
 #[test]

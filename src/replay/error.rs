@@ -71,10 +71,10 @@ pub enum ReplayError {
         /// prost-reflect's error.
         reason: String,
     },
-    /// A file without a chunk index whose messages are not in log-time order
-    /// on some channel, so it cannot be streamed in order.
+    /// An unchunked file whose messages are not in log-time order, so it
+    /// cannot be streamed in order.
     #[error(
-        "{}: messages on {topic} are not in log-time order (at {log_time_ns} ns) and the file has no chunk index to sort them by",
+        "{}: the message on {topic} at {log_time_ns} ns is out of log-time order, and messages outside chunks cannot be sorted without reading the whole file",
         path.display()
     )]
     Order {

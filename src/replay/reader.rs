@@ -14,9 +14,10 @@
 //!   schemas, channels, message counts and the chunk index; chunks are loaded
 //!   in order of their first log time and merged, so memory holds the chunks
 //!   whose time ranges overlap (one, for a writer that writes in time order);
-//! - linear (no summary, or no chunk index): a first pass collects schemas,
-//!   channels, metadata and counts and checks that every channel is in
-//!   log-time order; streaming then reads records in file order.
+//! - surveyed (no summary, or no chunk index): a first pass collects schemas,
+//!   channels, metadata and counts, and indexes the chunks it meets, which
+//!   are then streamed as above; messages outside chunks (an unchunked file)
+//!   are read in file order, so they must be in log-time order.
 //!
 //! Not for: decoding message contents ([`super::flatten`]).
 
@@ -245,7 +246,14 @@ impl Recording {
             data_end: self.data_end,
             layout: self.layout.clone(),
             known_channels: Some(self.channels.keys().copied().collect()),
-            expected_count: channels.is_none().then_some(self.message_count),
+            expected_count: Some(match &channels {
+                None => self.message_count,
+                Some(set) => set
+                    .iter()
+                    .filter_map(|id| self.channels.get(id))
+                    .map(|c| c.message_count)
+                    .sum(),
+            }),
             filter: channels,
             next_chunk: 0,
             position,
@@ -391,32 +399,38 @@ impl Recording {
     }
 
     /// The linear pass: schemas, channels, metadata and counts from every
-    /// record, checking that each channel is in log-time order.
+    /// record. Chunks are indexed on the way, so a file whose messages all
+    /// sit in chunks is then streamed by that index in log-time order,
+    /// whatever the order of its chunks; loose messages (an unchunked file)
+    /// are streamed in file order and must therefore be in log-time order.
     fn survey(&mut self) -> Result<(), ReplayError> {
         let mut stream = self.messages(None)?;
         stream.known_channels = None;
         stream.expected_count = None;
         stream.survey = Some(Survey::default());
-        let mut last: BTreeMap<u16, u64> = BTreeMap::new();
+        let mut last = 0u64;
+        let mut disorder: Option<(u16, u64)> = None;
         let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
         while let Some(m) = stream.next_message()? {
             let (channel, log_time) = (m.channel, m.log_time);
-            if last.get(&channel).is_some_and(|&t| log_time < t) {
-                let topic = stream
-                    .survey
-                    .as_ref()
-                    .and_then(|s| s.channels.get(&channel))
-                    .map_or_else(|| format!("channel {channel}"), |c| c.topic.clone());
-                return Err(ReplayError::Order {
-                    path: self.path.clone(),
-                    topic,
-                    log_time_ns: log_time,
-                });
+            if log_time < last && disorder.is_none() {
+                disorder = Some((channel, log_time));
             }
-            last.insert(channel, log_time);
+            last = last.max(log_time);
             *counts.entry(channel).or_insert(0) += 1;
         }
         let survey = stream.survey.take().unwrap_or_default();
+        if let (Some((channel, log_time)), true) = (disorder, survey.loose > 0) {
+            let topic = survey
+                .channels
+                .get(&channel)
+                .map_or_else(|| format!("channel {channel}"), |c| c.topic.clone());
+            return Err(ReplayError::Order {
+                path: self.path.clone(),
+                topic,
+                log_time_ns: log_time,
+            });
+        }
         self.schemas = survey.schemas;
         self.channels = survey.channels;
         self.metadata = survey.metadata;
@@ -431,6 +445,11 @@ impl Recording {
             }
         }
         self.message_count = self.channels.values().map(|c| c.message_count).sum();
+        if survey.loose == 0 {
+            let mut chunks = survey.chunks;
+            chunks.sort_by_key(|c| (c.message_start_time, c.chunk_start_offset));
+            self.layout = Layout::Indexed(Arc::new(chunks));
+        }
         Ok(())
     }
 }
@@ -441,6 +460,10 @@ struct Survey {
     schemas: BTreeMap<u16, SchemaRecord>,
     channels: BTreeMap<u16, ChannelInfo>,
     metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// An index of the chunks met (message index offsets unknown: empty).
+    chunks: Vec<ChunkIndex>,
+    /// Messages outside any chunk.
+    loose: u64,
 }
 
 impl Survey {
@@ -506,7 +529,7 @@ pub struct MessageStream {
     layout: Layout,
     /// Channels a message may name (`None` during the survey, which learns them).
     known_channels: Option<BTreeSet<u16>>,
-    /// Total the statistics promise, checked at the end of an unfiltered stream.
+    /// Messages the statistics promise on the streamed channels, checked at the end.
     expected_count: Option<u64>,
     filter: Option<BTreeSet<u16>>,
     /// Indexed: the next chunk index to load.
@@ -551,7 +574,7 @@ impl MessageStream {
             if let Some(expected) = self.expected_count.take() {
                 if self.yielded != expected {
                     return Err(self.corrupt(format!(
-                        "the statistics count {expected} messages but the chunks hold {}",
+                        "the statistics count {expected} messages on the channels read, but the file holds {}",
                         self.yielded
                     )));
                 }
@@ -764,7 +787,24 @@ impl MessageStream {
         let mut body = vec![0u8; length as usize];
         self.reader.read_exact(&mut body).map_err(|e| self.io(e))?;
         match opcode {
-            op::CHUNK => self.chunk_cursor(at, &body).map(Some),
+            op::CHUNK => {
+                let cursor = self.chunk_cursor(at, &body)?;
+                if let Some(survey) = self.survey.as_mut() {
+                    let times = cursor.entries.iter().map(|e| e.log_time);
+                    survey.chunks.push(ChunkIndex {
+                        message_start_time: times.clone().min().unwrap_or(0),
+                        message_end_time: times.max().unwrap_or(0),
+                        chunk_start_offset: at,
+                        chunk_length: RECORD_PREFIX_LEN as u64 + length,
+                        message_index_offsets: BTreeMap::new(),
+                        message_index_length: 0,
+                        compression: String::new(),
+                        compressed_size: 0,
+                        uncompressed_size: 0,
+                    });
+                }
+                Ok(Some(cursor))
+            }
             op::MESSAGE => {
                 let Some(entry) = message_entry(0, &body) else {
                     return Err(self.corrupt(format!("short message record at byte {at}")));
@@ -778,6 +818,9 @@ impl MessageStream {
                         "the message at byte {at} is on channel {}, which the file does not declare",
                         entry.channel
                     )));
+                }
+                if let Some(survey) = self.survey.as_mut() {
+                    survey.loose += 1;
                 }
                 if self
                     .filter
