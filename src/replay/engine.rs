@@ -368,7 +368,7 @@ impl TopicState {
         }
         if self.capture_cols.len() < n {
             for id in self.capture_cols.len()..n {
-                let name = self.table.name(id);
+                let name = self.table.name(id).unwrap_or_default();
                 let found = capture
                     .iter()
                     .position(|(t, f, _)| *t == self.topic && f == name);
@@ -473,7 +473,7 @@ impl TopicState {
         let mut fields_only: [Vec<String>; 2] = [Vec::new(), Vec::new()];
         let mut fields = Vec::new();
         for id in 0..n {
-            let name = self.table.name(id).to_owned();
+            let name = self.table.name(id).unwrap_or_default().to_owned();
             let seen = [self.table.seen(id, 0), self.table.seen(id, 1)];
             if seen != [true, true] {
                 let side = usize::from(!seen[0]);

@@ -76,14 +76,18 @@ impl FieldTable {
         self.names.is_empty()
     }
 
-    /// Path of column `id`.
-    pub fn name(&self, id: usize) -> &str {
-        &self.names[id]
+    /// Path of column `id` (`None` if there is no such column).
+    pub fn name(&self, id: usize) -> Option<&str> {
+        self.names.get(id).map(String::as_str)
     }
 
     /// Whether recording `side` (0 = a, 1 = b) has had column `id`.
     pub fn seen(&self, id: usize, side: usize) -> bool {
-        self.seen[id][side]
+        self.seen
+            .get(id)
+            .and_then(|s| s.get(side))
+            .copied()
+            .unwrap_or(false)
     }
 
     /// The column of `path` seen in recording `side`, created if new; `None`
