@@ -568,3 +568,48 @@ fn the_foxglove_layout_opens_the_scene_and_plots_recorded_fields() {
         assert!(ok, "{p}: unknown field");
     }
 }
+
+#[test]
+fn a_recording_with_the_scene_passes_rerun_mcap_check() {
+    // The official Rerun CLI (pip install -r tests/python/requirements.txt)
+    // reads every channel, /scene and /tf included, and finds no structural
+    // or timeline issue; a truncated copy is refused, so the check has teeth.
+    let dir = common::scratch("scene-rerun");
+    let (path, _) = record("two-trucks.toml", 30.0, &dir, "run.mcap");
+    let check = |file: &Path| {
+        Command::new("rerun")
+            .args(["mcap", "check", "--full"])
+            .arg(file)
+            .env("TELEMETRY_ENABLED", "false")
+            .stdin(std::process::Stdio::null())
+            .output()
+            .unwrap_or_else(|e| {
+                panic!(
+                    "cannot run `rerun` ({e}): pip install -r tests/python/requirements.txt \
+                     (rerun-sdk ships the Rerun CLI)"
+                )
+            })
+    };
+    let o = check(&path);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "rerun mcap check failed:\n{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for topic in ["/scene", "/tf", "/bridge/midspan", "/vehicles/1/contacts"] {
+        assert!(
+            out.lines()
+                .any(|l| l.starts_with("ok") && l.split_whitespace().any(|w| w == topic)),
+            "{topic} not ok in:\n{out}"
+        );
+    }
+    let bytes = std::fs::read(&path).unwrap();
+    let broken = dir.join("broken.mcap");
+    std::fs::write(&broken, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(
+        !check(&broken).status.success(),
+        "a truncated file must fail the check"
+    );
+    println!("{out}");
+}
