@@ -38,7 +38,7 @@ pub enum RunError {
     /// The scene rate is not a number of Hz ≥ 0 (nothing was written).
     #[error("scene rate {rate} Hz: must be a finite number >= 0 (0 disables the 3-D scene)")]
     SceneRate {
-        /// The rejected rate [Hz].
+        /// The rejected rate \[Hz\].
         rate: f64,
     },
     /// The 3-D scene could not be built (nothing was written).
@@ -63,11 +63,11 @@ pub struct RunOptions<'a> {
     /// Set to stop the run early (e.g. by a Ctrl-C handler).
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Frames per second of simulated time of the 3-D scene (`/scene`,
-    /// `/tf`) [Hz]; 0 disables it. [`DEFAULT_SCENE_RATE`] is the CLI's default.
+    /// `/tf`) \[Hz\]; 0 disables it. [`DEFAULT_SCENE_RATE`] is the CLI's default.
     pub scene_rate: f64,
 }
 
-/// Default scene rate [Hz of simulated time]: smooth playback at real
+/// Default scene rate \[Hz of simulated time\]: smooth playback at real
 /// speed, a few frames per crossing of a short model bridge.
 pub const DEFAULT_SCENE_RATE: f64 = 30.0;
 

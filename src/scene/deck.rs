@@ -16,17 +16,17 @@ const SEGMENTS_PER_MODE: usize = 10;
 /// Tabulated contact vectors of the drawn deck points.
 #[derive(Clone, Debug)]
 pub(super) struct DeckSamples {
-    /// Sample abscissae x_k [m], ascending, the probe point included.
+    /// Sample abscissae x_k \[m\], ascending, the probe point included.
     x: Vec<f64>,
-    /// ψ(x_k) row by row: `psi[k r .. (k + 1) r]` [m per unit modal coordinate].
+    /// ψ(x_k) row by row: `psi[k r .. (k + 1) r]` \[m per unit modal coordinate\].
     psi: Vec<f64>,
     /// Number of modes r.
     r: usize,
 }
 
 impl DeckSamples {
-    /// Samples the deck of `problem` uniformly along x at y = `y` [m], with
-    /// `probe_x` [m] added as a sample of its own.
+    /// Samples the deck of `problem` uniformly along x at y = `y` \[m\], with
+    /// `probe_x` \[m\] added as a sample of its own.
     pub fn new(problem: &Problem, y: f64, probe_x: f64) -> Result<Self, SceneError> {
         let (x0, x1) = problem.deck.x_range();
         if !(probe_x.is_finite() && probe_x >= x0.min(x1) && probe_x <= x0.max(x1)) {
@@ -61,12 +61,12 @@ impl DeckSamples {
         Ok(Self { x, psi, r })
     }
 
-    /// Sample abscissae x_k [m], ascending.
+    /// Sample abscissae x_k \[m\], ascending.
     pub fn x(&self) -> &[f64] {
         &self.x
     }
 
-    /// Deck deflection w(x_k) = ψ(x_k)ᵀ q [m] of sample `k` (summed in the
+    /// Deck deflection w(x_k) = ψ(x_k)ᵀ q \[m\] of sample `k` (summed in the
     /// same order as [`crate::solver::probe::MidspanProbe`] does, so the
     /// probe sample reproduces `/bridge/midspan` bit for bit).
     pub fn deflection(&self, k: usize, q: &[f64]) -> f64 {

@@ -36,8 +36,8 @@ pub fn nice_floor(raw: f64) -> f64 {
     best.max(1.0)
 }
 
-/// The deformation scale N for a deck of length `length` [m] whose static
-/// deflection is about `static_deflection` [m]: [`nice_floor`] of
+/// The deformation scale N for a deck of length `length` \[m\] whose static
+/// deflection is about `static_deflection` \[m\]: [`nice_floor`] of
 /// [`TARGET_DEFLECTION_FRACTION`]·length / |static_deflection|, so that
 /// N·|static_deflection| ≤ that fraction of the length. 1 when the
 /// deflection is zero or not finite.
@@ -75,8 +75,8 @@ pub fn automatic_scale(problem: &Problem, probe: &MidspanProbe) -> f64 {
     nice_floor(raw)
 }
 
-/// Largest |r(x)| [m] of the road profile over `road_x` [m], sampled at
-/// [`ROUGHNESS_SAMPLES`] points (0 on a smooth road).
+/// Largest |r(x)| \[m\] of the road profile over `road_x` \[m\], sampled at
+/// 4096 points (0 on a smooth road).
 pub fn roughness_amplitude(problem: &Problem, road_x: (f64, f64)) -> f64 {
     let (a, b) = road_x;
     (0..ROUGHNESS_SAMPLES)
@@ -86,7 +86,7 @@ pub fn roughness_amplitude(problem: &Problem, road_x: (f64, f64)) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// An estimate of the largest static deflection at the probe [m]: every
+/// An estimate of the largest static deflection at the probe \[m\]: every
 /// static wheel load placed on the probe point, Σ |P_i · δ(x_p, y_i)| with δ
 /// the probe's influence line. An upper bound of the quasi-static peak for a
 /// single span, cheap to evaluate once.
@@ -103,20 +103,20 @@ pub fn static_deflection_estimate(problem: &Problem, probe: &MidspanProbe) -> f6
     sum
 }
 
-/// Drawn sizes [m] shared by every object of a scene.
+/// Drawn sizes \[m\] shared by every object of a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Dimensions {
-    /// Deck extent along x: (start, end) [m].
+    /// Deck extent along x: (start, end) \[m\].
     pub deck_x: (f64, f64),
-    /// Centre line of the drawn deck strip, y [m].
+    /// Centre line of the drawn deck strip, y \[m\].
     pub deck_y: f64,
-    /// Width of the drawn deck strip [m]: the lane width.
+    /// Width of the drawn deck strip \[m\]: the lane width.
     pub deck_width: f64,
-    /// Road drawn beyond the deck (approach and exit), x extent [m].
+    /// Road drawn beyond the deck (approach and exit), x extent \[m\].
     pub road_x: (f64, f64),
-    /// Shaft diameter of the force arrows [m].
+    /// Shaft diameter of the force arrows \[m\].
     pub arrow_diameter: f64,
-    /// Arrow length per newton of contact force [m/N].
+    /// Arrow length per newton of contact force \[m/N\].
     pub arrow_per_newton: f64,
 }
 
@@ -164,7 +164,7 @@ impl Dimensions {
         }
     }
 
-    /// Deck length L [m].
+    /// Deck length L \[m\].
     pub fn length(&self) -> f64 {
         (self.deck_x.1 - self.deck_x.0).abs()
     }

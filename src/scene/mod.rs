@@ -7,7 +7,7 @@
 //! which allocates nothing.
 //!
 //! Frame `bridge` ([`BRIDGE_FRAME`]): x along the bridge from its left
-//! support, y across, z up [m]. Horizontal positions are true; vertical
+//! support, y across, z up \[m\]. Horizontal positions are true; vertical
 //! motion (deck deflection, vehicle bounce and pitch) is drawn × N, the
 //! deformation scale, stated in the scene as the text "deformation ×N" and as
 //! the deck entity's metadata [`DEFORMATION_SCALE_KEY`]. The deck at x is
@@ -38,11 +38,11 @@ use vehicle::{about_x, about_y, VehicleGlyph};
 pub const BRIDGE_FRAME: &str = "bridge";
 /// Entity id of the deck (strip, centre line, road, supports, scale label).
 pub const DECK_ENTITY: &str = "deck";
-/// Metadata key of the deck entity holding the deformation scale N [-].
+/// Metadata key of the deck entity holding the deformation scale N \[-\].
 pub const DEFORMATION_SCALE_KEY: &str = "deformation_scale";
-/// Metadata key of the deck entity holding the probe position x [m].
+/// Metadata key of the deck entity holding the probe position x \[m\].
 pub const PROBE_X_KEY: &str = "probe_x";
-/// Metadata key of each body entity holding its rest height above the road [m].
+/// Metadata key of each body entity holding its rest height above the road \[m\].
 pub const REST_HEIGHT_KEY: &str = "rest_height";
 
 /// Frame of vehicle `i` (child of [`BRIDGE_FRAME`] on `/tf`), e.g. `vehicles/0`.
@@ -66,17 +66,17 @@ pub enum SceneError {
     /// The deformation scale is not a finite number > 0.
     #[error("deformation scale {scale}: must be a finite number > 0")]
     Scale {
-        /// The rejected scale [-].
+        /// The rejected scale \[-\].
         scale: f64,
     },
     /// The probe point lies outside the deck.
     #[error("probe x = {x} m lies outside the deck [{start}, {end}] m")]
     ProbeOffDeck {
-        /// Probe position [m].
+        /// Probe position \[m\].
         x: f64,
-        /// Deck start [m].
+        /// Deck start \[m\].
         start: f64,
-        /// Deck end [m].
+        /// Deck end \[m\].
         end: f64,
     },
 }
@@ -129,8 +129,8 @@ impl Scene {
         Self::with_scale(problem, probe.x, layout::automatic_scale(problem, probe))
     }
 
-    /// The scene of `problem` drawn with deformation scale `scale` [-], with
-    /// `probe_x` [m] among the deck samples.
+    /// The scene of `problem` drawn with deformation scale `scale` \[-\], with
+    /// `probe_x` \[m\] among the deck samples.
     ///
     /// # Errors
     /// [`SceneError::Scale`], [`SceneError::ProbeOffDeck`].
@@ -182,12 +182,12 @@ impl Scene {
         })
     }
 
-    /// Deformation scale N [-]: drawn vertical motion over true motion.
+    /// Deformation scale N \[-\]: drawn vertical motion over true motion.
     pub fn deformation_scale(&self) -> f64 {
         self.scale
     }
 
-    /// Abscissae x_k [m] of the drawn deck samples, ascending; the deck
+    /// Abscissae x_k \[m\] of the drawn deck samples, ascending; the deck
     /// strip has vertices 2k (y−) and 2k + 1 (y+) there, the centre line point k.
     pub fn deck_x(&self) -> &[f64] {
         self.deck.x()
@@ -260,7 +260,7 @@ impl Scene {
     }
 }
 
-/// Simulated time `t` [s] as a protobuf timestamp, rounded to the ns like
+/// Simulated time `t` \[s\] as a protobuf timestamp, rounded to the ns like
 /// every MCAP log time of a vbi recording.
 pub fn timestamp(t: f64) -> prost_types::Timestamp {
     let ns = (t * 1e9).round().max(0.0) as u64;
@@ -271,8 +271,8 @@ pub fn timestamp(t: f64) -> prost_types::Timestamp {
 }
 
 /// Points `arrow` at the deck from the contact point (x, y, z_road): its
-/// tail on the drawn road, along −z for a compressive force `force` [N]
-/// (along +z for tension), `|force| · per_newton` [m] long.
+/// tail on the drawn road, along −z for a compressive force `force` \[N\]
+/// (along +z for tension), `|force| · per_newton` \[m\] long.
 fn set_force_arrow(
     arrow: &mut ArrowPrimitive,
     x: f64,

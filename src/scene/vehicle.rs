@@ -4,7 +4,7 @@
 //!
 //! Which dofs are the body's is read from the dof names the presets give:
 //! `bounce` (rigid bar, truck, half car) or `body` (quarter car) for the
-//! vertical translation [m], `pitch` [rad, nose up] for the rotation. A
+//! vertical translation \[m\], `pitch` [rad, nose up] for the rotation. A
 //! vehicle without them (a moving force, a custom model) rides at the mean
 //! drawn deck height under its contacts, level.
 
@@ -29,21 +29,21 @@ pub(super) struct VehicleGlyph {
     bounce: Option<usize>,
     /// Local index of the body's pitch dof, if any.
     pitch: Option<usize>,
-    /// Bounce and pitch at static equilibrium on flat rigid ground [m, rad]:
+    /// Bounce and pitch at static equilibrium on flat rigid ground \[m, rad\]:
     /// the drawn motion is measured from them (the static sag is not drawn).
     rest: (f64, f64),
-    /// Position x [m] at t = 0 and signed speed [m/s].
+    /// Position x \[m\] at t = 0 and signed speed [m/s].
     start: f64,
     velocity: f64,
     /// Direction of travel, ±1.
     direction: f64,
-    /// Path y [m].
+    /// Path y \[m\].
     lane: f64,
-    /// Box size (length, width, height) [m].
+    /// Box size (length, width, height) \[m\].
     pub size: (f64, f64, f64),
-    /// Wheel radius [m].
+    /// Wheel radius \[m\].
     pub wheel_radius: f64,
-    /// Height of the box centre above the road at rest [m].
+    /// Height of the box centre above the road at rest \[m\].
     pub rest_height: f64,
 }
 
@@ -111,8 +111,8 @@ impl VehicleGlyph {
     }
 }
 
-/// Box size (length, width, height) [m] of a vehicle on a deck of length
-/// `deck_length` [m] with a drawn lane `lane_width` [m] wide: long enough to
+/// Box size (length, width, height) \[m\] of a vehicle on a deck of length
+/// `deck_length` \[m\] with a drawn lane `lane_width` \[m\] wide: long enough to
 /// cover every contact, 0.35 of that high.
 pub(super) fn box_size(run: &VehicleRun, deck_length: f64, lane_width: f64) -> (f64, f64, f64) {
     let arm = run
@@ -128,7 +128,7 @@ pub(super) fn box_size(run: &VehicleRun, deck_length: f64, lane_width: f64) -> (
     (length, 0.6 * lane_width, 0.35 * length)
 }
 
-/// Unit quaternion of a rotation by `angle` [rad] about +y.
+/// Unit quaternion of a rotation by `angle` \[rad\] about +y.
 pub(super) fn about_y(angle: f64) -> Quaternion {
     let (s, c) = (0.5 * angle).sin_cos();
     Quaternion {
@@ -139,7 +139,7 @@ pub(super) fn about_y(angle: f64) -> Quaternion {
     }
 }
 
-/// Unit quaternion of a rotation by `angle` [rad] about +x.
+/// Unit quaternion of a rotation by `angle` \[rad\] about +x.
 pub(super) fn about_x(angle: f64) -> Quaternion {
     let (s, c) = (0.5 * angle).sin_cos();
     Quaternion {
