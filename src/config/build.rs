@@ -12,6 +12,7 @@ use crate::model::ShapeSample;
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::{Problem, VehicleRun};
 use crate::solver::stability::{stability_limit, StabilityLimit, AUTO_FRACTION};
+use crate::solver::uncoupled::{FullDamping, FullModel, IterationSettings};
 use crate::solver::SolverError;
 use nalgebra::{DMatrix, DVector};
 
@@ -59,6 +60,8 @@ pub struct Scenario {
     pub record_every: u64,
     /// Free-vibration tail [s].
     pub tail: f64,
+    /// Contact-force iteration of the uncoupled methods (`solver.tol`, `solver.max_iterations`).
+    pub iteration: IterationSettings,
 }
 
 fn check_positive(cfg: &LoadedConfig, key: &str, v: f64) -> Result<f64, ConfigError> {
@@ -172,7 +175,7 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let (k, m) = beam.stiffness_and_mass();
     let modal = ModalBasis::compute(&k, &m, b.modes)
         .map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
-    let two_xi_omega = modal_damping(cfg, &modal)?;
+    let (two_xi_omega, fe_damping) = modal_damping(cfg, &modal)?;
     let length = beam.length();
     let probe_x = match b.probe_x {
         Some(x) if !(0.0..=length).contains(&x) || !x.is_finite() => {
@@ -201,6 +204,11 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
         deck: Box::new(beam.clone()),
         roughness: RoughnessProfile::flat(),
         traffic,
+        // The FE matrices, kept for `uncoupled-full` (issue 4).
+        fe: Some(
+            FullModel::from_dense(&k, &m, fe_damping)
+                .map_err(|e| cfg.key_error("bridge", e.to_string()))?,
+        ),
     };
     let crossing_time = problem.crossing_end_time();
     problem.roughness = roughness(cfg, &problem, crossing_time, deck_range)?;
@@ -247,15 +255,27 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     })
 }
 
-fn modal_damping(cfg: &LoadedConfig, modal: &ModalBasis) -> Result<Vec<f64>, ConfigError> {
+/// The modal damping 2ξ_jω_j of the kept modes and the damping the full FE
+/// model (`uncoupled-full`) uses: Rayleigh C = a0 M + a1 K when Rayleigh pairs
+/// are given, else the modal damping matrix of the kept modes (see [`FullDamping`]).
+fn modal_damping(
+    cfg: &LoadedConfig,
+    modal: &ModalBasis,
+) -> Result<(Vec<f64>, FullDamping), ConfigError> {
     let omega = modal.omega();
     let Some(d) = &cfg.config.bridge.damping else {
-        return Ok(vec![0.0; omega.len()]);
+        return Ok((vec![0.0; omega.len()], FullDamping::None));
     };
     match (d.ratio, d.modes, d.ratios) {
         (Some(xi), None, None) => {
             check_non_negative(cfg, "bridge.damping.ratio", xi)?;
-            Ok(omega.iter().map(|w| 2.0 * xi * w).collect())
+            let two_xi_omega: Vec<f64> = omega.iter().map(|w| 2.0 * xi * w).collect();
+            let fe = if xi > 0.0 {
+                FullDamping::KeptModes
+            } else {
+                FullDamping::None
+            };
+            Ok((two_xi_omega, fe))
         }
         (None, Some([i, j]), Some([xi_i, xi_j])) => {
             for (key, mode) in [("bridge.damping.modes", i), ("bridge.damping.modes", j)] {
@@ -278,7 +298,13 @@ fn modal_damping(cfg: &LoadedConfig, modal: &ModalBasis) -> Result<Vec<f64>, Con
                     "these Rayleigh ratios give negative damping on a kept mode; choose closer ratios",
                 ));
             }
-            Ok(out)
+            Ok((
+                out,
+                FullDamping::Rayleigh {
+                    a0: ray.a0,
+                    a1: ray.a1,
+                },
+            ))
         }
         _ => Err(cfg.key_error(
             "bridge.damping",
@@ -563,6 +589,29 @@ pub fn build_scenario(cfg: &LoadedConfig) -> Result<Scenario, ConfigError> {
             "must be at least 1 (1 records every step)",
         ));
     }
+    // --- uncoupled methods (issue 4) ---
+    if !(s.tol.is_finite() && s.tol > 0.0 && s.tol <= IterationSettings::MAX_TOL) {
+        return Err(cfg.key_error(
+            "solver.tol",
+            format!(
+                "{} is not a usable tolerance: the contact forces must agree to a relative \
+                 ‖ΔF‖/‖F‖ in (0, {}], e.g. tol = 1e-6",
+                s.tol,
+                IterationSettings::MAX_TOL
+            ),
+        ));
+    }
+    if s.max_iterations == 0 {
+        return Err(cfg.key_error(
+            "solver.max_iterations",
+            "must be at least 1 (iterations per step of the uncoupled methods)",
+        ));
+    }
+    let iteration = IterationSettings {
+        tol: s.tol,
+        max_iterations: s.max_iterations,
+    };
+    // --- end uncoupled methods ---
     let t_end = model.crossing_time + tail;
     let samples = 257;
     let stability = stability_limit(&model.problem, t_end, samples);
@@ -575,7 +624,9 @@ pub fn build_scenario(cfg: &LoadedConfig) -> Result<Scenario, ConfigError> {
                     format!("{dt} s: must be a number of seconds > 0 or \"auto\""),
                 ));
             }
-            if dt > stability.dt_max {
+            // Newmark's average acceleration (the uncoupled methods) is
+            // unconditionally stable: only central difference has a limit.
+            if dt > stability.dt_max && !s.method.is_iterative() {
                 let e = SolverError::Unstable {
                     dt,
                     limit: stability.dt_max,
@@ -602,5 +653,6 @@ pub fn build_scenario(cfg: &LoadedConfig) -> Result<Scenario, ConfigError> {
         steps,
         record_every: s.record_every,
         tail,
+        iteration,
     })
 }

@@ -124,6 +124,12 @@ impl<'de> Deserialize<'de> for TimeStep {
 pub enum Method {
     /// The seed paper's coupled modal/physical central difference.
     Coupled,
+    /// Uncoupled iteration (Newmark average acceleration, contact forces iterated
+    /// to agreement each step) with the bridge in the r-mode space.
+    UncoupledModal,
+    /// Uncoupled iteration with the bridge on the full finite-element model
+    /// (one sparse factorisation of the effective stiffness).
+    UncoupledFull,
 }
 
 impl Method {
@@ -131,7 +137,22 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Self::Coupled => "coupled",
+            Self::UncoupledModal => "uncoupled-modal",
+            Self::UncoupledFull => "uncoupled-full",
         }
+    }
+
+    /// Every method, in the order `vbi compare` lists them by default.
+    pub const ALL: [Method; 3] = [Self::Coupled, Self::UncoupledModal, Self::UncoupledFull];
+
+    /// The method named `name` (as in configs), if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Whether the method iterates the contact forces (the uncoupled ones).
+    pub fn is_iterative(self) -> bool {
+        !matches!(self, Self::Coupled)
     }
 }
 
@@ -151,6 +172,15 @@ pub struct SolverConfig {
     /// Record one step in N.
     #[serde(default = "default_record_every")]
     pub record_every: u64,
+    // --- uncoupled methods (issue 4) ---
+    /// Uncoupled methods: relative agreement of the contact forces that ends a
+    /// step's iteration, ‖ΔF‖ ≤ tol ‖F‖ [-], in (0, 0.1].
+    #[serde(default = "default_tol")]
+    pub tol: f64,
+    /// Uncoupled methods: most iterations per step before the run fails [1], ≥ 1.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: u32,
+    // --- end uncoupled methods ---
 }
 
 impl Default for SolverConfig {
@@ -160,8 +190,18 @@ impl Default for SolverConfig {
             dt: default_dt(),
             tail: 0.0,
             record_every: default_record_every(),
+            tol: default_tol(),
+            max_iterations: default_max_iterations(),
         }
     }
+}
+
+fn default_tol() -> f64 {
+    crate::solver::uncoupled::IterationSettings::DEFAULT.tol
+}
+
+fn default_max_iterations() -> u32 {
+    crate::solver::uncoupled::IterationSettings::DEFAULT.max_iterations
 }
 
 fn default_method() -> Method {

@@ -9,6 +9,7 @@
 //! | `/vehicles/<i>/state`    | `vbi.VehicleState`      |
 //! | `/vehicles/<i>/contacts` | `vbi.WheelContacts`     |
 //! | `/run/summary`           | `vbi.RunSummary`        |
+//! | `/solver/iterations`     | `vbi.SolverIterations`  |
 //!
 //! `<i>` is the 0-based vehicle index in configuration order.
 
@@ -26,6 +27,7 @@ pub const SCHEMA_ENCODING: &str = "protobuf";
 const MIDSPAN: &str = "/bridge/midspan";
 const MODAL: &str = "/bridge/modal";
 const RUN_SUMMARY: &str = "/run/summary";
+const SOLVER_ITERATIONS: &str = "/solver/iterations";
 const VEHICLES_PREFIX: &str = "/vehicles/";
 const VEHICLE_STATE_SUFFIX: &str = "/state";
 const VEHICLE_CONTACTS_SUFFIX: &str = "/contacts";
@@ -43,6 +45,9 @@ pub enum Topic {
     VehicleContacts(usize),
     /// `/run/summary` → [`proto::RunSummary`], one message at the end of a run.
     RunSummary,
+    /// `/solver/iterations` → [`proto::SolverIterations`], per recorded step
+    /// of the uncoupled (iterative) methods only.
+    SolverIterations,
 }
 
 impl Topic {
@@ -54,6 +59,7 @@ impl Topic {
             Topic::VehicleState(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_STATE_SUFFIX}"),
             Topic::VehicleContacts(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_CONTACTS_SUFFIX}"),
             Topic::RunSummary => RUN_SUMMARY.to_owned(),
+            Topic::SolverIterations => SOLVER_ITERATIONS.to_owned(),
         }
     }
 
@@ -66,6 +72,7 @@ impl Topic {
             Topic::VehicleState(_) => proto::VehicleState::full_name(),
             Topic::VehicleContacts(_) => proto::WheelContacts::full_name(),
             Topic::RunSummary => proto::RunSummary::full_name(),
+            Topic::SolverIterations => proto::SolverIterations::full_name(),
         }
     }
 
@@ -76,6 +83,7 @@ impl Topic {
             MIDSPAN => return Some(Topic::Midspan),
             MODAL => return Some(Topic::Modal),
             RUN_SUMMARY => return Some(Topic::RunSummary),
+            SOLVER_ITERATIONS => return Some(Topic::SolverIterations),
             _ => {}
         }
         let rest = topic.strip_prefix(VEHICLES_PREFIX)?;
@@ -117,6 +125,7 @@ mod tests {
             Topic::VehicleState(12),
             Topic::VehicleContacts(3),
             Topic::RunSummary,
+            Topic::SolverIterations,
         ] {
             assert_eq!(Topic::parse(&topic.name()), Some(topic));
         }
@@ -137,6 +146,10 @@ mod tests {
         assert_eq!(Topic::VehicleState(1).schema_name(), "vbi.VehicleState");
         assert_eq!(Topic::VehicleContacts(1).schema_name(), "vbi.WheelContacts");
         assert_eq!(Topic::RunSummary.schema_name(), "vbi.RunSummary");
+        assert_eq!(
+            Topic::SolverIterations.schema_name(),
+            "vbi.SolverIterations"
+        );
         assert_eq!(Topic::VehicleContacts(7).name(), "/vehicles/7/contacts");
     }
 }

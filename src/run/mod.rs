@@ -3,13 +3,16 @@
 //! fails or is interrupted part-way still closes a valid recording whose
 //! summary says why.
 
+pub mod compare;
 mod recorder;
 
+use crate::config::schema::Method;
 use crate::config::{LoadedConfig, Scenario};
 use crate::record::proto::{RunSummary, Status};
 use crate::record::{McapSink, RecordError};
 use crate::solver::coupled::CoupledStepper;
 use crate::solver::probe::PeakTracker;
+use crate::solver::uncoupled::UncoupledStepper;
 use crate::solver::{SolverError, Stepper};
 use recorder::Recorder;
 use std::path::{Path, PathBuf};
@@ -65,6 +68,25 @@ pub struct RunOutcome {
 /// How often (in steps) the loop checks the divergence flag and the interrupt.
 const CHECK_EVERY: u64 = 256;
 
+/// The stepper of `scenario.method`, built at t = 0: the one place that maps
+/// a method to its solver (used by [`execute`] and [`midspan_history`]).
+pub fn stepper_for(scenario: &Scenario) -> Result<Box<dyn Stepper + '_>, SolverError> {
+    let problem = &scenario.model.problem;
+    Ok(match scenario.method {
+        Method::Coupled => Box::new(CoupledStepper::new(problem, scenario.dt)?),
+        Method::UncoupledModal => Box::new(UncoupledStepper::modal(
+            problem,
+            scenario.dt,
+            scenario.iteration,
+        )?),
+        Method::UncoupledFull => Box::new(UncoupledStepper::full(
+            problem,
+            scenario.dt,
+            scenario.iteration,
+        )?),
+    })
+}
+
 /// Runs `scenario` and records it to `opts.output`.
 pub fn execute(
     scenario: &Scenario,
@@ -75,22 +97,18 @@ pub fn execute(
     let mut recorder = Recorder::new(&mut sink, scenario)?;
     recorder.write_header(&mut sink, scenario, loaded)?;
 
-    let mut stepper: Box<dyn Stepper> = match scenario.method {
-        crate::config::schema::Method::Coupled => {
-            match CoupledStepper::new(&scenario.model.problem, scenario.dt) {
-                Ok(s) => Box::new(s),
-                Err(e) => {
-                    return fail(
-                        sink,
-                        &mut recorder,
-                        scenario,
-                        PeakTracker::default(),
-                        0,
-                        e,
-                        opts,
-                    )
-                }
-            }
+    let mut stepper = match stepper_for(scenario) {
+        Ok(s) => s,
+        Err(e) => {
+            return fail(
+                sink,
+                &mut recorder,
+                scenario,
+                PeakTracker::default(),
+                0,
+                e,
+                opts,
+            )
         }
     };
     let probe = &scenario.model.probe;
@@ -142,6 +160,9 @@ pub fn execute(
         }
         if record {
             recorder.write_step(&mut sink, scenario, snap, (w, w_dot, w_ddot, w_static))?;
+            if let Some(stats) = stepper.iteration_stats() {
+                recorder.write_iterations(&mut sink, snap.time, stats)?;
+            }
         }
     }
     let wall_time = started.elapsed();
@@ -208,11 +229,24 @@ pub struct MidspanHistory {
     pub static_displacement: Vec<f64>,
     /// Peaks over the run.
     pub peaks: PeakTracker,
+    /// Contact-force iterations of each step (0 for t = 0); empty for a
+    /// method that does not iterate.
+    pub iterations: Vec<u32>,
+}
+
+impl MidspanHistory {
+    /// Mean iterations per step (t = 0 excluded); `None` for a method that
+    /// does not iterate.
+    pub fn mean_iterations(&self) -> Option<f64> {
+        let steps = self.iterations.len().checked_sub(1).filter(|s| *s > 0)?;
+        let total: u64 = self.iterations[1..].iter().map(|&k| u64::from(k)).sum();
+        Some(total as f64 / steps as f64)
+    }
 }
 
 /// Steps `scenario` with its method and collects the probe history.
 pub fn midspan_history(scenario: &Scenario) -> Result<MidspanHistory, SolverError> {
-    let mut stepper = CoupledStepper::new(&scenario.model.problem, scenario.dt)?;
+    let mut stepper = stepper_for(scenario)?;
     let probe = &scenario.model.probe;
     let n = scenario.steps as usize + 1;
     let mut h = MidspanHistory {
@@ -220,10 +254,14 @@ pub fn midspan_history(scenario: &Scenario) -> Result<MidspanHistory, SolverErro
         displacement: Vec::with_capacity(n),
         static_displacement: Vec::with_capacity(n),
         peaks: PeakTracker::default(),
+        iterations: Vec::with_capacity(if scenario.method.is_iterative() { n } else { 0 }),
     };
     for k in 0..=scenario.steps {
         stepper.advance()?;
-        let snap = Stepper::snapshot(&stepper);
+        if let Some(stats) = stepper.iteration_stats() {
+            h.iterations.push(stats.iterations);
+        }
+        let snap = stepper.snapshot();
         if k % CHECK_EVERY == 0 && !snap.is_sane() {
             return Err(SolverError::Diverged {
                 step: k,

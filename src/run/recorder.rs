@@ -3,11 +3,13 @@
 
 use crate::config::{LoadedConfig, Scenario};
 use crate::record::proto::{
-    MidspanDeflection, ModalState, RunSummary, Status, VehicleState, WheelContact, WheelContacts,
+    MidspanDeflection, ModalState, RunSummary, SolverIterations, Status, VehicleState,
+    WheelContact, WheelContacts,
 };
 use crate::record::{ChannelId, McapSink, RecordError, Topic};
 use crate::solver::probe::PeakTracker;
 use crate::solver::problem::Snapshot;
+use crate::solver::uncoupled::IterationStats;
 use std::collections::BTreeMap;
 
 /// Extremes tracked on every step besides the probe's peaks.
@@ -54,6 +56,9 @@ pub(super) struct Recorder {
     midspan: MidspanDeflection,
     modal: ModalState,
     vehicles: Vec<VehicleChannels>,
+    /// `/solver/iterations`, registered for the iterative methods only.
+    iterations_ch: Option<ChannelId>,
+    iterations: SolverIterations,
 }
 
 fn ns(t: f64) -> u64 {
@@ -96,6 +101,11 @@ impl Recorder {
             dof += ndv;
             wheel += nt;
         }
+        let iterations_ch = if scenario.method.is_iterative() {
+            Some(sink.add_topic(Topic::SolverIterations)?)
+        } else {
+            None
+        };
         let summary_ch = sink.add_topic(Topic::RunSummary)?;
         Ok(Self {
             midspan_ch,
@@ -111,6 +121,8 @@ impl Recorder {
                 q_ddot: vec![0.0; r],
             },
             vehicles,
+            iterations_ch,
+            iterations: SolverIterations::default(),
         })
     }
 
@@ -190,6 +202,21 @@ impl Recorder {
             sink.write(vc.contacts_ch, t, &vc.contacts)?;
         }
         Ok(())
+    }
+
+    /// Writes `/solver/iterations` for one recorded step (iterative methods only).
+    pub fn write_iterations(
+        &mut self,
+        sink: &mut McapSink,
+        time: f64,
+        stats: IterationStats,
+    ) -> Result<(), RecordError> {
+        let Some(ch) = self.iterations_ch else {
+            return Ok(());
+        };
+        self.iterations.iterations = stats.iterations;
+        self.iterations.residual = stats.residual;
+        sink.write(ch, ns(time), &self.iterations)
     }
 
     pub fn write_summary(

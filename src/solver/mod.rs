@@ -5,6 +5,7 @@ pub mod coupled;
 pub mod probe;
 pub mod problem;
 pub mod stability;
+pub mod uncoupled;
 
 use thiserror::Error;
 
@@ -37,6 +38,33 @@ pub enum SolverError {
         /// Which block.
         what: &'static str,
     },
+    /// An uncoupled method's contact forces did not agree within
+    /// `solver.tol` after `solver.max_iterations` iterations.
+    #[error(
+        "the contact-force iteration did not converge at step {step} (t = {time:.6} s): \
+         ‖ΔF‖/‖F‖ = {residual:.3e} > solver.tol = {tol:.3e} after {iterations} iteration(s); \
+         raise solver.max_iterations or solver.tol, or reduce solver.dt"
+    )]
+    NotConverged {
+        /// Step index of the time that could not be reached (t = step · dt).
+        step: u64,
+        /// Simulated time of that step [s].
+        time: f64,
+        /// Iterations taken [1].
+        iterations: u32,
+        /// Relative disagreement ‖ΔF‖/‖F‖ after the last iteration [-].
+        residual: f64,
+        /// The tolerance it had to meet [-].
+        tol: f64,
+    },
+    /// The method needs data the problem does not carry.
+    #[error("method `{method}` cannot run this problem: {reason}")]
+    Unsupported {
+        /// The method's config name.
+        method: &'static str,
+        /// What is missing.
+        reason: &'static str,
+    },
     /// The state became non-finite or absurdly large.
     #[error("the solution diverged at step {step} (t = {time:.6} s): non-finite or > 1e9 state")]
     Diverged {
@@ -55,6 +83,11 @@ pub trait Stepper {
     fn snapshot(&self) -> &problem::Snapshot;
     /// Time step Δt [s].
     fn time_step(&self) -> f64;
+    /// How the latest step's contact-force iteration went; `None` for a
+    /// method that does not iterate (the coupled one).
+    fn iteration_stats(&self) -> Option<uncoupled::IterationStats> {
+        None
+    }
 }
 
 impl Stepper for coupled::CoupledStepper<'_> {

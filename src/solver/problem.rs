@@ -53,6 +53,10 @@ pub struct Problem {
     pub roughness: RoughnessProfile,
     /// Vehicles and their motion.
     pub traffic: Vec<VehicleRun>,
+    /// The bridge's finite-element matrices on the free dofs (same numbering as
+    /// the deck's [`crate::model::ShapeSample`]s), for the `uncoupled-full`
+    /// method; `None` for a deck model that does not provide them.
+    pub fe: Option<crate::solver::uncoupled::FullModel>,
 }
 
 /// One contact point of the whole problem, flattened.

@@ -1,0 +1,547 @@
+//! The bridge subsystem on the full finite-element model (`uncoupled-full`):
+//! M_b Ü + C_b U̇ + K_b U = −Σ_i N_i F_i on all N free dofs, advanced by
+//! Newmark's average acceleration. The effective stiffness
+//! K_eff = K_b + 4/Δt² M_b + 2/Δt C_b is constant and factorised once with
+//! faer's sparse Cholesky (AMD ordering, simplicial or supernodal as faer
+//! chooses); every iteration is then one pair of sparse triangular solves.
+//! The beam's matrices are banded (2 dofs per node, half-bandwidth 3), so
+//! the factor has about 4N non-zeros and a solve costs O(N), against O(N²)
+//! for a dense factor: sparse is the right tool already at N ≈ 40.
+//!
+//! Damping C_b (FORMULATION "Bridge"):
+//! - Rayleigh pairs in the config: C_b = a0 M_b + a1 K_b, whose modal damping
+//!   a0 + a1 ω_j² is exactly what the modal methods use on the kept modes.
+//! - One uniform ratio ξ: no Rayleigh pair reproduces ξ on every mode, so we
+//!   use the modal damping matrix of the r kept modes,
+//!   C_b = (M_b Φ) diag(2ξω_j) (M_b Φ)ᵀ, which gives each kept mode exactly
+//!   the coupled method's 2ξω_j and leaves the modes above r undamped. It is
+//!   dense but of rank r, so K_eff = A + B E Bᵀ (A = K_b + a0 M_b, B = M_b Φ,
+//!   E = a1 diag(2ξω)) is solved by the Woodbury identity on the sparse
+//!   factor of A and one r×r Cholesky, both computed once.
+//!
+//! The modal channels record the M-orthogonal projection y = Φᵀ M_b U (and
+//! likewise ẏ, ÿ), so the midspan channel is the projection of the FE state on
+//! the r kept modes; the per-contact deck displacement is N_iᵀ U itself.
+
+// Index loops mirror the equations and walk several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
+use super::newmark::NewmarkConstants;
+use super::BridgeSubsystem;
+use crate::model::ShapeSample;
+use crate::solver::problem::Problem;
+use crate::solver::SolverError;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
+use faer::{Conj, Mat, MatMut, Par, Side};
+
+const METHOD: &str = "uncoupled-full";
+
+/// The bridge damping of the full model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FullDamping {
+    /// Undamped.
+    None,
+    /// Rayleigh C_b = a0 M_b + a1 K_b (a0 [1/s], a1 [s]).
+    Rayleigh {
+        /// Mass-proportional coefficient a0 [1/s].
+        a0: f64,
+        /// Stiffness-proportional coefficient a1 [s].
+        a1: f64,
+    },
+    /// The modal damping matrix of the kept modes, (M_b Φ) diag(2ξω) (M_b Φ)ᵀ
+    /// with the problem's `two_xi_omega`; modes above r undamped.
+    KeptModes,
+}
+
+/// The bridge's finite-element matrices on the free dofs: sparse, both
+/// triangles stored.
+#[derive(Clone, Debug)]
+pub struct FullModel {
+    /// Stiffness K_b [N/m, N, N m].
+    pub stiffness: SparseColMat<usize, f64>,
+    /// Consistent mass M_b [kg, kg m, kg m²].
+    pub mass: SparseColMat<usize, f64>,
+    /// How C_b is formed.
+    pub damping: FullDamping,
+}
+
+fn to_sparse(a: &Mat<f64>) -> Result<SparseColMat<usize, f64>, SolverError> {
+    let mut triplets = Vec::new();
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            let v = a[(i, j)];
+            if v != 0.0 {
+                triplets.push(Triplet::new(i, j, v));
+            }
+        }
+    }
+    SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &triplets).map_err(|_| {
+        SolverError::Unsupported {
+            method: METHOD,
+            reason: "the FE matrices could not be stored as sparse matrices",
+        }
+    })
+}
+
+impl FullModel {
+    /// From dense K_b, M_b (exact zeros dropped).
+    pub fn from_dense(k: &Mat<f64>, m: &Mat<f64>, damping: FullDamping) -> Result<Self, SolverError> {
+        Ok(Self {
+            stiffness: to_sparse(k)?,
+            mass: to_sparse(m)?,
+            damping,
+        })
+    }
+
+    /// Number of free dofs N.
+    pub fn dof_count(&self) -> usize {
+        self.stiffness.nrows()
+    }
+}
+
+/// y += s · A x for a sparse A (all stored entries).
+fn spmv_add(a: SparseColMatRef<'_, usize, f64>, x: &[f64], y: &mut [f64], s: f64) {
+    let sym = a.symbolic();
+    let (col_ptr, row_idx, val) = (sym.col_ptr(), sym.row_idx(), a.val());
+    for j in 0..a.ncols() {
+        let xj = s * x[j];
+        if xj == 0.0 {
+            continue;
+        }
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            y[row_idx[p]] += val[p] * xj;
+        }
+    }
+}
+
+/// Maps any factorisation failure to [`SolverError::Singular`].
+fn singular<E>(what: &'static str) -> impl Fn(E) -> SolverError {
+    move |_| SolverError::Singular { what }
+}
+
+/// A sparse Cholesky factor with its own solve workspace, so solving allocates nothing.
+struct SparseLlt {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    stack: MemBuffer,
+}
+
+impl SparseLlt {
+    fn new(a: SparseColMatRef<'_, usize, f64>, what: &'static str) -> Result<Self, SolverError> {
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(singular(what))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let mut work = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+        )
+        .map_err(singular(what))?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut work),
+                Default::default(),
+            )
+            .map_err(singular(what))?;
+        let stack = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
+            .map_err(singular(what))?;
+        Ok(Self {
+            symbolic,
+            values,
+            stack,
+        })
+    }
+
+    /// x ← A⁻¹ x. Allocates nothing.
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        let n = x.len();
+        let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+        );
+    }
+}
+
+/// Dense Cholesky S = L Lᵀ in place (row-major m×m, lower triangle); false if
+/// S is not positive definite.
+fn dense_cholesky(s: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let mut d = s[j * m + j];
+        for k in 0..j {
+            d -= s[j * m + k] * s[j * m + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        s[j * m + j] = d;
+        for i in j + 1..m {
+            let mut v = s[i * m + j];
+            for k in 0..j {
+                v -= s[i * m + k] * s[j * m + k];
+            }
+            s[i * m + j] = v / d;
+        }
+    }
+    true
+}
+
+/// b ← (L Lᵀ)⁻¹ b with the factor of [`dense_cholesky`].
+fn dense_cholesky_solve(l: &[f64], b: &mut [f64], m: usize) {
+    for i in 0..m {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i * m + k] * b[k];
+        }
+        b[i] = v / l[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut v = b[i];
+        for k in i + 1..m {
+            v -= l[k * m + i] * b[k];
+        }
+        b[i] = v / l[i * m + i];
+    }
+}
+
+/// The rank-r damping of [`FullDamping::KeptModes`] in the Woodbury form.
+struct LowRankDamping {
+    /// Damped kept modes (2ξω > 0) and their 2ξω [1/s].
+    modes: Vec<usize>,
+    coef: Vec<f64>,
+    /// W = A⁻¹ B_d, row-major N × m (B_d: the damped columns of B = M Φ).
+    w: Vec<f64>,
+    /// Cholesky factor of S = E⁻¹ + B_dᵀ W, m×m.
+    s_factor: Vec<f64>,
+}
+
+impl LowRankDamping {
+    /// out += B_d diag(2ξω) B_dᵀ v (b = M Φ row-major N × r; scratch ≥ m).
+    fn add_product(&self, b: &[f64], r: usize, v: &[f64], out: &mut [f64], scratch: &mut [f64]) {
+        let n = v.len();
+        for (a, &j) in self.modes.iter().enumerate() {
+            scratch[a] = self.coef[a] * (0..n).map(|k| b[k * r + j] * v[k]).sum::<f64>();
+        }
+        for k in 0..n {
+            let mut s = 0.0;
+            for (a, &j) in self.modes.iter().enumerate() {
+                s += b[k * r + j] * scratch[a];
+            }
+            out[k] += s;
+        }
+    }
+
+    /// x ← x − W S⁻¹ B_dᵀ x: the Woodbury correction after x = A⁻¹ rhs.
+    fn correct(&self, b: &[f64], r: usize, x: &mut [f64], scratch: &mut [f64]) {
+        let (n, m) = (x.len(), self.modes.len());
+        for (a, &j) in self.modes.iter().enumerate() {
+            scratch[a] = (0..n).map(|k| b[k * r + j] * x[k]).sum();
+        }
+        dense_cholesky_solve(&self.s_factor, &mut scratch[..m], m);
+        for k in 0..n {
+            let row = &self.w[k * m..(k + 1) * m];
+            x[k] -= row.iter().zip(&scratch[..m]).map(|(p, q)| p * q).sum::<f64>();
+        }
+    }
+}
+
+/// Full-model bridge: U, U̇, Ü on N free dofs.
+pub struct FullBridge<'a> {
+    fe: &'a FullModel,
+    nc: NewmarkConstants,
+    n: usize,
+    r: usize,
+    /// B = M_b Φ, row-major N × r: the projection y = Bᵀ U.
+    b: Vec<f64>,
+    factor: SparseLlt,
+    low_rank: Option<LowRankDamping>,
+    /// Scratch for the low-rank terms (length r).
+    scratch: Vec<f64>,
+    /// Rayleigh a0, a1 (zero otherwise).
+    c_mass: f64,
+    c_stiff: f64,
+    u: Vec<f64>,
+    u_dot: Vec<f64>,
+    u_ddot: Vec<f64>,
+    /// Trial U at tₙ₊₁.
+    u1: Vec<f64>,
+    history: Vec<f64>,
+    tmp_m: Vec<f64>,
+    tmp_k: Vec<f64>,
+    shapes: Vec<ShapeSample>,
+}
+
+impl<'a> FullBridge<'a> {
+    pub(crate) fn new(problem: &'a Problem, nc: NewmarkConstants) -> Result<Self, SolverError> {
+        let fe = problem.fe.as_ref().ok_or(SolverError::Unsupported {
+            method: METHOD,
+            reason: "this deck model provides no finite-element matrices",
+        })?;
+        let n = fe.dof_count();
+        let modal = &problem.modal;
+        let r = modal.mode_count();
+        if modal.dof_count() != n || fe.mass.nrows() != n {
+            return Err(SolverError::Unsupported {
+                method: METHOD,
+                reason: "the FE matrices and the modal basis have different sizes",
+            });
+        }
+        // B = M Φ, column by column.
+        let mut b = vec![0.0; n * r];
+        let (mut phi_col, mut b_col) = (vec![0.0; n], vec![0.0; n]);
+        for j in 0..r {
+            for k in 0..n {
+                phi_col[k] = modal.phi_row(k)[j];
+            }
+            b_col.fill(0.0);
+            spmv_add(fe.mass.as_ref(), &phi_col, &mut b_col, 1.0);
+            for k in 0..n {
+                b[k * r + j] = b_col[k];
+            }
+        }
+        let (c_mass, c_stiff) = match fe.damping {
+            FullDamping::Rayleigh { a0, a1 } => (a0, a1),
+            FullDamping::None | FullDamping::KeptModes => (0.0, 0.0),
+        };
+        // A = (1 + a1 c_k) K + (a0 + a1 c_m) M.
+        let mut triplets = Vec::new();
+        for (mat, scale) in [
+            (&fe.stiffness, 1.0 + nc.a1 * c_stiff),
+            (&fe.mass, nc.a0 + nc.a1 * c_mass),
+        ] {
+            let sym = mat.symbolic();
+            for j in 0..n {
+                for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+                    triplets.push(Triplet::new(sym.row_idx()[p], j, scale * mat.val()[p]));
+                }
+            }
+        }
+        let a = SparseColMat::try_new_from_triplets(n, n, &triplets).map_err(|_| {
+            SolverError::Unsupported {
+                method: METHOD,
+                reason: "the effective stiffness could not be assembled",
+            }
+        })?;
+        let mut factor = SparseLlt::new(
+            a.as_ref(),
+            "effective stiffness K + 4M/Δt² + 2C/Δt (not positive definite)",
+        )?;
+        let low_rank = match fe.damping {
+            FullDamping::KeptModes => {
+                low_rank_damping(&mut factor, &b, n, r, &problem.two_xi_omega, nc)?
+            }
+            _ => None,
+        };
+        Ok(Self {
+            fe,
+            nc,
+            n,
+            r,
+            b,
+            factor,
+            low_rank,
+            scratch: vec![0.0; r],
+            c_mass,
+            c_stiff,
+            u: vec![0.0; n],
+            u_dot: vec![0.0; n],
+            u_ddot: vec![0.0; n],
+            u1: vec![0.0; n],
+            history: vec![0.0; n],
+            tmp_m: vec![0.0; n],
+            tmp_k: vec![0.0; n],
+            shapes: vec![ShapeSample::EMPTY; problem.contact_count()],
+        })
+    }
+
+    /// x ← K_eff⁻¹ x (with the Woodbury correction for low-rank damping).
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        self.factor.solve_in_place(x);
+        if let Some(lr) = &self.low_rank {
+            lr.correct(&self.b, self.r, x, &mut self.scratch);
+        }
+    }
+}
+
+/// W = A⁻¹ B_d and the factor of S = E⁻¹ + B_dᵀ W, E = a1 diag(2ξω), over
+/// the kept modes with 2ξω > 0.
+fn low_rank_damping(
+    factor: &mut SparseLlt,
+    b: &[f64],
+    n: usize,
+    r: usize,
+    two_xi_omega: &[f64],
+    nc: NewmarkConstants,
+) -> Result<Option<LowRankDamping>, SolverError> {
+    let modes: Vec<usize> = (0..r).filter(|&j| two_xi_omega[j] > 0.0).collect();
+    let m = modes.len();
+    if m == 0 {
+        return Ok(None);
+    }
+    let coef: Vec<f64> = modes.iter().map(|&j| two_xi_omega[j]).collect();
+    let mut w = vec![0.0; n * m];
+    let mut col = vec![0.0; n];
+    for (a, &j) in modes.iter().enumerate() {
+        for k in 0..n {
+            col[k] = b[k * r + j];
+        }
+        factor.solve_in_place(&mut col);
+        for k in 0..n {
+            w[k * m + a] = col[k];
+        }
+    }
+    let mut s = vec![0.0; m * m];
+    for (a, &ja) in modes.iter().enumerate() {
+        for c in 0..m {
+            s[a * m + c] = (0..n).map(|k| b[k * r + ja] * w[k * m + c]).sum();
+        }
+        s[a * m + a] += 1.0 / (nc.a1 * coef[a]);
+    }
+    if !dense_cholesky(&mut s, m) {
+        return Err(SolverError::Singular {
+            what: "Woodbury capacitance matrix of the modal damping",
+        });
+    }
+    Ok(Some(LowRankDamping {
+        modes,
+        coef,
+        w,
+        s_factor: s,
+    }))
+}
+
+impl BridgeSubsystem for FullBridge<'_> {
+    fn unknowns(&self) -> usize {
+        self.n
+    }
+
+    fn set_contacts(&mut self, shapes: &[ShapeSample]) {
+        self.shapes.copy_from_slice(shapes);
+    }
+
+    fn initialise(&mut self, forces: &[f64]) {
+        self.u.fill(0.0);
+        self.u_dot.fill(0.0);
+        self.u1.fill(0.0);
+        // M Ü₀ = −Σ N_i F_i (U₀ = U̇₀ = 0). M is factorised only here, once.
+        let mut load = vec![0.0; self.n];
+        for (s, f) in self.shapes.iter().zip(forces) {
+            for k in 0..s.len {
+                load[s.dof[k]] -= s.n[k] * f;
+            }
+        }
+        if load.iter().all(|v| *v == 0.0) {
+            self.u_ddot.fill(0.0);
+            return;
+        }
+        match SparseLlt::new(self.fe.mass.as_ref(), "mass matrix") {
+            Ok(mut m) => {
+                m.solve_in_place(&mut load);
+                self.u_ddot.copy_from_slice(&load);
+            }
+            // M_b was factorised when the modes were computed, so this cannot
+            // fail for a model that got here; a NaN would surface as divergence.
+            Err(_) => self.u_ddot.fill(f64::NAN),
+        }
+    }
+
+    fn prepare(&mut self) {
+        let nc = self.nc;
+        // history = M (a0 U + a2 U̇ + Ü) + C (a1 U + U̇), C = c_m M + c_k K (+ low rank).
+        for k in 0..self.n {
+            let damp = nc.a1 * self.u[k] + self.u_dot[k];
+            self.tmp_m[k] =
+                nc.a0 * self.u[k] + nc.a2 * self.u_dot[k] + self.u_ddot[k] + self.c_mass * damp;
+            self.tmp_k[k] = damp;
+        }
+        self.history.fill(0.0);
+        spmv_add(self.fe.mass.as_ref(), &self.tmp_m, &mut self.history, 1.0);
+        if self.c_stiff != 0.0 {
+            spmv_add(
+                self.fe.stiffness.as_ref(),
+                &self.tmp_k,
+                &mut self.history,
+                self.c_stiff,
+            );
+        }
+        if let Some(lr) = &self.low_rank {
+            lr.add_product(
+                &self.b,
+                self.r,
+                &self.tmp_k,
+                &mut self.history,
+                &mut self.scratch,
+            );
+        }
+    }
+
+    fn trial(&mut self, forces: &[f64], velocity: &[f64], w: &mut [f64], w_dot: &mut [f64]) {
+        let mut x = std::mem::take(&mut self.u1);
+        x.copy_from_slice(&self.history);
+        for (s, f) in self.shapes.iter().zip(forces) {
+            for k in 0..s.len {
+                x[s.dof[k]] -= s.n[k] * f;
+            }
+        }
+        self.solve_in_place(&mut x);
+        for (i, s) in self.shapes.iter().enumerate() {
+            let (mut wi, mut vi, mut slope) = (0.0, 0.0, 0.0);
+            for k in 0..s.len {
+                let d = s.dof[k];
+                let ud = self
+                    .nc
+                    .rates(x[d], self.u[d], self.u_dot[d], self.u_ddot[d])
+                    .0;
+                wi += s.n[k] * x[d];
+                vi += s.n[k] * ud;
+                slope += s.dn_dx[k] * x[d];
+            }
+            w[i] = wi;
+            w_dot[i] = vi + velocity[i] * slope;
+        }
+        self.u1 = x;
+    }
+
+    fn accept(&mut self) {
+        for k in 0..self.n {
+            let (v, a) = self
+                .nc
+                .rates(self.u1[k], self.u[k], self.u_dot[k], self.u_ddot[k]);
+            self.u[k] = self.u1[k];
+            self.u_dot[k] = v;
+            self.u_ddot[k] = a;
+        }
+    }
+
+    fn modal_state_into(&self, q: &mut [f64], q_dot: &mut [f64], q_ddot: &mut [f64]) {
+        let r = self.r;
+        q.fill(0.0);
+        q_dot.fill(0.0);
+        q_ddot.fill(0.0);
+        for k in 0..self.n {
+            let row = &self.b[k * r..(k + 1) * r];
+            let (u, v, a) = (self.u[k], self.u_dot[k], self.u_ddot[k]);
+            for j in 0..r {
+                q[j] += row[j] * u;
+                q_dot[j] += row[j] * v;
+                q_ddot[j] += row[j] * a;
+            }
+        }
+    }
+}

@@ -1,0 +1,375 @@
+//! The uncoupled iterative methods the seed paper compares its coupled method
+//! with (FORMULATION "The uncoupled iterative method", paper Table 5).
+//!
+//! Bridge and vehicles are separate subsystems, each advanced by Newmark's
+//! average-acceleration rule (γ = 1/2, β = 1/4, unconditionally stable and
+//! second order). At every step the contact forces F_i are iterated until the
+//! force the bridge was loaded with and the force the vehicles then exert
+//! agree, ‖G(F) − F‖ ≤ tol ‖G(F)‖:
+//!
+//! 1. guess F (the previous step's converged forces);
+//! 2. advance the bridge under −Σ N_i F_i and read w_i, ẇ_i = N_iᵀU̇ + v_i ∂N_iᵀ/∂x U (eq. 12);
+//! 3. advance each vehicle with its tyres on that base motion plus roughness;
+//! 4. recompute G_i = k_t (w_i + r_i − u_i) + c_t (ẇ_i + ṙ_i − u̇_i) (eq. 8, 10);
+//! 5. repeat from 2 with an updated F until the forces agree.
+//!
+//! The force update of step 5 is not the plain substitution F ← G(F): with
+//! stiff tyres on a light deck the map's contraction factor is about
+//! k_t · Σψ²/(ω² + 4/Δt²), which exceeds 1 as soon as Δt is near the explicit
+//! stability limit (for Example 1 at Δt ≈ 1.3e-4 s), so plain iteration
+//! diverges exactly where Newmark should pay off. We keep the first update
+//! plain and accelerate the next ones with the interface quasi-Newton
+//! least-squares update (IQN-ILS, Degroote et al. 2009; Anderson mixing), see
+//! [`accel`]: the subsystems stay separate (only the nt force values are
+//! exchanged), and because the interface map is affine the iteration ends in at
+//! most nt + 1 evaluations.
+//!
+//! Two bridge subsystems share the loop ([`UncoupledStepper`]):
+//! [`modal::ModalBridge`] in the r-mode space (same [`crate::model::modal::ModalBasis`]
+//! and 2ξω as the coupled method) and [`full::FullBridge`] on the full FE model,
+//! whose effective stiffness is factorised once (faer sparse Cholesky).
+//! Not here: the coupled method ([`crate::solver::coupled`]), recording.
+
+mod accel;
+pub mod full;
+pub mod modal;
+mod newmark;
+
+pub use full::{FullBridge, FullDamping, FullModel};
+pub use modal::ModalBridge;
+
+use crate::model::ShapeSample;
+use crate::solver::problem::{ContactRef, Problem, Snapshot};
+use crate::solver::{SolverError, Stepper};
+use accel::InterfaceQuasiNewton;
+use newmark::{NewmarkConstants, VehicleSubsystems};
+
+/// How the contact forces are iterated each step (`[solver] tol`, `max_iterations`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IterationSettings {
+    /// Relative agreement ‖G(F) − F‖ ≤ tol ‖G(F)‖ that ends a step [-], in (0, 0.1].
+    pub tol: f64,
+    /// Most iterations (bridge solve + vehicle solves) per step [1], ≥ 1.
+    pub max_iterations: u32,
+}
+
+impl IterationSettings {
+    /// Defaults: tol = 1e-6 (forces agree far below the time-discretisation
+    /// error), at most 50 iterations (the accelerated iteration needs at most
+    /// nt + 1 for this linear problem; 50 leaves room for rounding).
+    pub const DEFAULT: Self = Self {
+        tol: 1e-6,
+        max_iterations: 50,
+    };
+    /// Largest accepted tol [-]: beyond 10 % disagreement the forces are not
+    /// iterated at all in any useful sense.
+    pub const MAX_TOL: f64 = 0.1;
+}
+
+impl Default for IterationSettings {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// How one step's contact-force iteration went.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IterationStats {
+    /// Iterations taken (0 for the initial state, which needs none) [1].
+    pub iterations: u32,
+    /// Final relative disagreement ‖G(F) − F‖ / ‖G(F)‖ [-].
+    pub residual: f64,
+}
+
+/// The bridge half of an uncoupled step: Newmark in time, loaded by the
+/// contact forces. Implemented by [`ModalBridge`] and [`FullBridge`].
+/// `trial` is called once per iteration and must not allocate.
+pub trait BridgeSubsystem {
+    /// Number of unknowns: modes r or FE dofs N.
+    fn unknowns(&self) -> usize;
+    /// The contact geometry (deck interpolation at each contact) of the time
+    /// being solved for; off-deck contacts have `len = 0`.
+    fn set_contacts(&mut self, shapes: &[ShapeSample]);
+    /// State at t = 0: at rest and undeformed, accelerated by the loads
+    /// −Σ N_i F_i of `forces` [N, compression positive] at the geometry set last.
+    fn initialise(&mut self, forces: &[f64]);
+    /// History terms of the step tₙ → tₙ₊₁ (once per step).
+    fn prepare(&mut self);
+    /// Trial state at tₙ₊₁ under `forces`; writes the deck displacement w_i [m]
+    /// and its rate ẇ_i [m/s] (eq. 12, with each contact's speed `velocity` [m/s]).
+    fn trial(&mut self, forces: &[f64], velocity: &[f64], w: &mut [f64], w_dot: &mut [f64]);
+    /// Accepts the last trial as the state at tₙ₊₁.
+    fn accept(&mut self);
+    /// Modal coordinates y, ẏ, ÿ of the current state (for the full model the
+    /// M-orthogonal projection Φᵀ M U, and likewise for rates).
+    fn modal_state_into(&self, q: &mut [f64], q_dot: &mut [f64], q_ddot: &mut [f64]);
+}
+
+/// An uncoupled iterative stepper: the loop of the module docs around a bridge
+/// subsystem `B`. Built once (all buffers allocated in the constructor);
+/// [`Stepper::advance`] allocates nothing.
+pub struct UncoupledStepper<'a, B> {
+    problem: &'a Problem,
+    dt: f64,
+    settings: IterationSettings,
+    contacts: Vec<ContactRef>,
+    /// Per contact: speed v [m/s] of its vehicle.
+    velocity: Vec<f64>,
+    bridge: B,
+    vehicles: VehicleSubsystems,
+    accel: InterfaceQuasiNewton,
+    shapes: Vec<ShapeSample>,
+    /// Per contact: roughness r [m] and its rate ṙ = v r'(x) [m/s].
+    road: Vec<f64>,
+    road_rate: Vec<f64>,
+    /// Converged contact forces of the current state [N].
+    force: Vec<f64>,
+    /// Iterate F_k, its image G(F_k) and residual G − F [N].
+    force_trial: Vec<f64>,
+    force_image: Vec<f64>,
+    residual: Vec<f64>,
+    /// Per contact: deck displacement and rate of the trial [m, m/s].
+    w: Vec<f64>,
+    w_dot: Vec<f64>,
+    /// Per contact: base motion w + r, ẇ + ṙ seen by the tyre [m, m/s].
+    base: Vec<f64>,
+    base_rate: Vec<f64>,
+    step: u64,
+    started: bool,
+    stats: IterationStats,
+    snapshot: Snapshot,
+}
+
+/// The uncoupled method in the r-mode space (`method = "uncoupled-modal"`).
+pub type UncoupledModalStepper<'a> = UncoupledStepper<'a, ModalBridge<'a>>;
+/// The uncoupled method on the full FE model (`method = "uncoupled-full"`).
+pub type UncoupledFullStepper<'a> = UncoupledStepper<'a, FullBridge<'a>>;
+
+impl<'a> UncoupledStepper<'a, ModalBridge<'a>> {
+    /// The modal uncoupled stepper at t = 0 (bridge at rest, vehicles in
+    /// static equilibrium on the road, as for the coupled method).
+    pub fn modal(
+        problem: &'a Problem,
+        dt: f64,
+        settings: IterationSettings,
+    ) -> Result<Self, SolverError> {
+        let nc = NewmarkConstants::new(dt)?;
+        let bridge = ModalBridge::new(problem, nc);
+        Self::with_bridge(problem, nc, settings, bridge)
+    }
+}
+
+impl<'a> UncoupledStepper<'a, FullBridge<'a>> {
+    /// The full-model uncoupled stepper at t = 0; factorises the effective
+    /// stiffness once. Fails when the problem carries no FE matrices.
+    pub fn full(
+        problem: &'a Problem,
+        dt: f64,
+        settings: IterationSettings,
+    ) -> Result<Self, SolverError> {
+        let nc = NewmarkConstants::new(dt)?;
+        let bridge = FullBridge::new(problem, nc)?;
+        Self::with_bridge(problem, nc, settings, bridge)
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
+    fn with_bridge(
+        problem: &'a Problem,
+        nc: NewmarkConstants,
+        settings: IterationSettings,
+        bridge: B,
+    ) -> Result<Self, SolverError> {
+        let contacts = problem.flat_contacts();
+        let nt = contacts.len();
+        let velocity = contacts
+            .iter()
+            .map(|c| problem.traffic[c.vehicle].velocity)
+            .collect();
+        let vehicles = VehicleSubsystems::new(problem, &contacts, nc)?;
+        Ok(Self {
+            problem,
+            dt: nc.dt,
+            settings,
+            contacts,
+            velocity,
+            bridge,
+            vehicles,
+            accel: InterfaceQuasiNewton::new(nt),
+            shapes: vec![ShapeSample::EMPTY; nt],
+            road: vec![0.0; nt],
+            road_rate: vec![0.0; nt],
+            force: vec![0.0; nt],
+            force_trial: vec![0.0; nt],
+            force_image: vec![0.0; nt],
+            residual: vec![0.0; nt],
+            w: vec![0.0; nt],
+            w_dot: vec![0.0; nt],
+            base: vec![0.0; nt],
+            base_rate: vec![0.0; nt],
+            step: 0,
+            started: false,
+            stats: IterationStats::default(),
+            snapshot: Snapshot::for_problem(problem),
+        })
+    }
+
+    /// Time step Δt [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Number of bridge unknowns (modes or FE dofs).
+    pub fn bridge_unknowns(&self) -> usize {
+        self.bridge.unknowns()
+    }
+
+    /// Contact positions, deck interpolation and roughness at time t [s].
+    fn update_contacts(&mut self, t: f64) {
+        for (ci, c) in self.contacts.iter().enumerate() {
+            let run = &self.problem.traffic[c.vehicle];
+            let x = run.contact_x(c.local, t);
+            let y = run.contact_y(c.local);
+            let on = self
+                .problem
+                .deck
+                .shape_at_into(x, y, &mut self.shapes[ci]);
+            let (rough, slope) = self.problem.roughness.eval(x);
+            self.road[ci] = rough;
+            self.road_rate[ci] = run.velocity * slope;
+            self.snapshot.contact_x[ci] = x;
+            self.snapshot.contact_y[ci] = y;
+            self.snapshot.on_bridge[ci] = on;
+            self.snapshot.roughness[ci] = rough;
+        }
+        self.bridge.set_contacts(&self.shapes);
+    }
+
+    fn set_base(&mut self) {
+        for i in 0..self.contacts.len() {
+            self.base[i] = self.w[i] + self.road[i];
+            self.base_rate[i] = self.w_dot[i] + self.road_rate[i];
+        }
+    }
+
+    /// The state at t = 0: bridge at rest and undeformed, vehicles in static
+    /// equilibrium on the road under their wheels, accelerations from the
+    /// equations of motion (no iteration: the deck's motion is known).
+    fn initialise(&mut self) {
+        self.update_contacts(0.0);
+        self.w.fill(0.0);
+        self.w_dot.fill(0.0);
+        self.set_base();
+        self.vehicles
+            .initialise(self.problem, &self.contacts, &self.road);
+        self.vehicles
+            .forces_into(&self.contacts, &self.base, &self.base_rate, &mut self.force);
+        self.vehicles
+            .initial_acceleration(&self.contacts, &self.force);
+        self.bridge.initialise(&self.force);
+        self.stats = IterationStats::default();
+    }
+
+    /// One step tₙ → tₙ₊₁ with the force iteration; on success the trial
+    /// states are accepted.
+    fn newmark_step(&mut self) -> Result<(), SolverError> {
+        let step = self.step + 1;
+        let t = step as f64 * self.dt;
+        self.update_contacts(t);
+        self.bridge.prepare();
+        self.vehicles.prepare();
+        self.force_trial.copy_from_slice(&self.force);
+        self.accel.reset();
+        let max = self.settings.max_iterations.max(1);
+        let mut k = 0;
+        loop {
+            k += 1;
+            self.bridge
+                .trial(&self.force_trial, &self.velocity, &mut self.w, &mut self.w_dot);
+            self.set_base();
+            self.vehicles
+                .trial(&self.contacts, &self.base, &self.base_rate);
+            self.vehicles.forces_into(
+                &self.contacts,
+                &self.base,
+                &self.base_rate,
+                &mut self.force_image,
+            );
+            for i in 0..self.residual.len() {
+                self.residual[i] = self.force_image[i] - self.force_trial[i];
+            }
+            let (r, g) = (norm(&self.residual), norm(&self.force_image));
+            // Relative disagreement; zero forces agree only with a zero residual.
+            let rel = if g > 0.0 {
+                r / g
+            } else if r == 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            };
+            if rel <= self.settings.tol {
+                self.stats = IterationStats {
+                    iterations: k,
+                    residual: rel,
+                };
+                break;
+            }
+            if k >= max || !rel.is_finite() {
+                return Err(SolverError::NotConverged {
+                    step,
+                    time: t,
+                    iterations: k,
+                    residual: rel,
+                    tol: self.settings.tol,
+                });
+            }
+            self.accel
+                .update(&mut self.force_trial, &self.force_image, &self.residual);
+        }
+        self.bridge.accept();
+        self.vehicles.accept();
+        self.force.copy_from_slice(&self.force_image);
+        self.step = step;
+        Ok(())
+    }
+
+    fn fill_snapshot(&mut self) {
+        let snap = &mut self.snapshot;
+        snap.time = self.step as f64 * self.dt;
+        snap.step = self.step;
+        self.bridge
+            .modal_state_into(&mut snap.q, &mut snap.q_dot, &mut snap.q_ddot);
+        self.vehicles
+            .state_into(&mut snap.z, &mut snap.z_dot, &mut snap.z_ddot);
+        snap.contact_force.copy_from_slice(&self.force);
+        snap.deck_displacement.copy_from_slice(&self.w);
+    }
+}
+
+impl<B: BridgeSubsystem> Stepper for UncoupledStepper<'_, B> {
+    /// The first call yields the state at t = 0; each later call one Newmark
+    /// step (the same time grid as the coupled stepper).
+    fn advance(&mut self) -> Result<(), SolverError> {
+        if self.started {
+            self.newmark_step()?;
+        } else {
+            self.initialise();
+            self.started = true;
+        }
+        self.fill_snapshot();
+        Ok(())
+    }
+    fn snapshot(&self) -> &Snapshot {
+        &self.snapshot
+    }
+    fn time_step(&self) -> f64 {
+        self.dt
+    }
+    fn iteration_stats(&self) -> Option<IterationStats> {
+        Some(self.stats)
+    }
+}
