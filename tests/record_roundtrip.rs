@@ -257,6 +257,8 @@ fn check_message(topic: Topic, k: u64, data: &[u8]) {
             assert_eq!(WheelContacts::decode(data).unwrap(), contacts(i, k))
         }
         Topic::RunSummary => assert_eq!(RunSummary::decode(data).unwrap(), run_summary()),
+        // Not written by this synthetic recording (uncoupled methods only).
+        Topic::SolverIterations => panic!("unexpected /solver/iterations message"),
     }
 }
 
@@ -336,7 +338,12 @@ fn the_embedded_descriptor_set_holds_every_schema_file() {
     let files: Vec<&str> = fds.file.iter().map(|f| f.name()).collect();
     assert_eq!(
         files,
-        ["vbi/bridge.proto", "vbi/run.proto", "vbi/vehicle.proto"]
+        [
+            "vbi/bridge.proto",
+            "vbi/run.proto",
+            "vbi/solver.proto",
+            "vbi/vehicle.proto"
+        ]
     );
     assert!(fds
         .file
@@ -349,6 +356,7 @@ fn the_embedded_descriptor_set_holds_every_schema_file() {
         Topic::VehicleState(0),
         Topic::VehicleContacts(0),
         Topic::RunSummary,
+        Topic::SolverIterations,
     ] {
         assert!(index.contains(&topic.schema_name()), "{topic}");
     }

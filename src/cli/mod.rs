@@ -1,5 +1,6 @@
 //! The command line: clap definitions and one file per subcommand.
 
+mod compare;
 mod info;
 mod modes;
 mod run;
@@ -23,6 +24,8 @@ enum Command {
     Modes(modes::ModesArgs),
     /// Describe a recording: topics, counts, time span, metadata, summary.
     Info(info::InfoArgs),
+    /// Run several methods on one config and print a Table 5-like comparison.
+    Compare(compare::CompareArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -31,5 +34,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(args) => run::run(args),
         Command::Modes(args) => modes::run(args),
         Command::Info(args) => info::run(args),
+        Command::Compare(args) => compare::run(args),
     }
 }

@@ -17,12 +17,12 @@ use std::time::{Duration, Instant};
 pub struct MethodRun {
     /// The method.
     pub method: Method,
-    /// Time step Δt [s].
+    /// Time step Δt \[s\].
     pub dt: f64,
     /// Steps after t = 0.
     pub steps: u64,
     /// Wall time of building the stepper (factorisations included) and
-    /// stepping, the fastest of the repeats [s].
+    /// stepping, the fastest of the repeats \[s\].
     pub wall_time: Duration,
     /// Bridge unknowns: modes r (modal methods) or FE dofs N (`uncoupled-full`).
     pub bridge_unknowns: usize,
@@ -140,9 +140,9 @@ pub fn relative_l2(reference: &MidspanHistory, other: &MidspanHistory) -> f64 {
 pub struct ComparisonRow {
     /// The run.
     pub run: MethodRun,
-    /// Wall time over the slowest run's [-].
+    /// Wall time over the slowest run's \[-\].
     pub relative_time: f64,
-    /// Relative L2 of the midspan deflection against the first run [-].
+    /// Relative L2 of the midspan deflection against the first run \[-\].
     pub relative_l2: f64,
 }
 

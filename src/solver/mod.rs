@@ -48,9 +48,9 @@ pub enum SolverError {
     NotConverged {
         /// Step index of the time that could not be reached (t = step · dt).
         step: u64,
-        /// Simulated time of that step [s].
+        /// Simulated time of that step \[s\].
         time: f64,
-        /// Iterations taken [1].
+        /// Iterations taken \[1\].
         iterations: u32,
         /// Relative disagreement ‖ΔF‖/‖F‖ after the last iteration [-].
         residual: f64,

@@ -6,11 +6,13 @@
 //! differences ΔR_j = R_{j+1} − R_j and ΔG_j = G_{j+1} − G_j of the current
 //! step give
 //!
+//! ```text
 //!     α = argmin ‖R_k + ΔR α‖₂,   F_{k+1} = G_k + ΔG α,
+//! ```
 //!
 //! and the first update of a step is plain substitution F_1 = G_0. For an
-//! affine G (the linear VBI problem) this is exact after at most nt + 1
-//! evaluations. The least squares are solved by modified Gram–Schmidt on the
+//! affine G (the linear VBI problem) the (nt + 1)-th update is exact, so a
+//! step takes at most nt + 2 evaluations (the last one confirming). The least squares are solved by modified Gram–Schmidt on the
 //! newest columns first, dropping (filtering) a column whose part orthogonal
 //! to the newer ones is below 1e-10 of its norm. History is reset each step.
 
@@ -163,7 +165,7 @@ mod tests {
 
     /// An affine map G(F) = J F + b in 3 unknowns with a contraction factor of
     /// about 40 (plain substitution diverges): IQN-ILS must reach the fixed
-    /// point after at most n + 1 = 4 evaluations, to rounding.
+    /// point at the (n + 1)-th update: at most n + 2 = 5 evaluations.
     #[test]
     fn affine_map_converges_in_n_plus_one_evaluations() {
         let j = [[-40.0, 3.0, 0.5], [2.0, -25.0, 1.0], [0.0, 1.5, -0.2]];
@@ -189,6 +191,7 @@ mod tests {
             }
             acc.update(&mut f, &g, &r);
         }
-        assert!(evaluations <= 4, "{evaluations} evaluations");
+        println!("affine map, 3 unknowns: {evaluations} evaluations");
+        assert!(evaluations <= 5, "{evaluations} evaluations");
     }
 }

@@ -46,11 +46,11 @@ const METHOD: &str = "uncoupled-full";
 pub enum FullDamping {
     /// Undamped.
     None,
-    /// Rayleigh C_b = a0 M_b + a1 K_b (a0 [1/s], a1 [s]).
+    /// Rayleigh C_b = a0 M_b + a1 K_b (a0 [1/s], a1 \[s\]).
     Rayleigh {
         /// Mass-proportional coefficient a0 [1/s].
         a0: f64,
-        /// Stiffness-proportional coefficient a1 [s].
+        /// Stiffness-proportional coefficient a1 \[s\].
         a1: f64,
     },
     /// The modal damping matrix of the kept modes, (M_b Φ) diag(2ξω) (M_b Φ)ᵀ
@@ -90,7 +90,11 @@ fn to_sparse(a: &Mat<f64>) -> Result<SparseColMat<usize, f64>, SolverError> {
 
 impl FullModel {
     /// From dense K_b, M_b (exact zeros dropped).
-    pub fn from_dense(k: &Mat<f64>, m: &Mat<f64>, damping: FullDamping) -> Result<Self, SolverError> {
+    pub fn from_dense(
+        k: &Mat<f64>,
+        m: &Mat<f64>,
+        damping: FullDamping,
+    ) -> Result<Self, SolverError> {
         Ok(Self {
             stiffness: to_sparse(k)?,
             mass: to_sparse(m)?,
@@ -256,7 +260,11 @@ impl LowRankDamping {
         dense_cholesky_solve(&self.s_factor, &mut scratch[..m], m);
         for k in 0..n {
             let row = &self.w[k * m..(k + 1) * m];
-            x[k] -= row.iter().zip(&scratch[..m]).map(|(p, q)| p * q).sum::<f64>();
+            x[k] -= row
+                .iter()
+                .zip(&scratch[..m])
+                .map(|(p, q)| p * q)
+                .sum::<f64>();
         }
     }
 }

@@ -13,16 +13,17 @@
 //! 4. recompute G_i = k_t (w_i + r_i − u_i) + c_t (ẇ_i + ṙ_i − u̇_i) (eq. 8, 10);
 //! 5. repeat from 2 with an updated F until the forces agree.
 //!
-//! The force update of step 5 is not the plain substitution F ← G(F): with
-//! stiff tyres on a light deck the map's contraction factor is about
-//! k_t · Σψ²/(ω² + 4/Δt²), which exceeds 1 as soon as Δt is near the explicit
-//! stability limit (for Example 1 at Δt ≈ 1.3e-4 s), so plain iteration
-//! diverges exactly where Newmark should pay off. We keep the first update
-//! plain and accelerate the next ones with the interface quasi-Newton
-//! least-squares update (IQN-ILS, Degroote et al. 2009; Anderson mixing), see
-//! [`accel`]: the subsystems stay separate (only the nt force values are
-//! exchanged), and because the interface map is affine the iteration ends in at
-//! most nt + 1 evaluations.
+//! The force update of step 5 is not the plain substitution F ← G(F), whose
+//! convergence factor grows with Δt and with the vehicle-to-deck mass ratio.
+//! Measured on Example 1 case 2 (tol 1e-6): plain substitution needs 8.3 iterations
+//! per step at Δt = 1.2e-4 s and 37 at 1e-3 s, and with a ten times heavier
+//! bar it diverges at Δt = 1e-3 s (step 3) — exactly where unconditionally
+//! stable Newmark should pay off. We keep the first update plain and
+//! accelerate the next ones with the interface quasi-Newton least-squares
+//! update (IQN-ILS, Degroote et al. 2009; Anderson mixing; the private
+//! `accel` module): the subsystems stay separate (only the nt force values are
+//! exchanged), and because the interface map is affine a step ends after at
+//! most nt + 2 evaluations (3.9–4.0 per step in the three cases above).
 //!
 //! Two bridge subsystems share the loop ([`UncoupledStepper`]):
 //! [`modal::ModalBridge`] in the r-mode space (same [`crate::model::modal::ModalBasis`]
@@ -47,21 +48,21 @@ use newmark::{NewmarkConstants, VehicleSubsystems};
 /// How the contact forces are iterated each step (`[solver] tol`, `max_iterations`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IterationSettings {
-    /// Relative agreement ‖G(F) − F‖ ≤ tol ‖G(F)‖ that ends a step [-], in (0, 0.1].
+    /// Relative agreement ‖G(F) − F‖ ≤ tol ‖G(F)‖ that ends a step \[-\], in (0, 0.1].
     pub tol: f64,
-    /// Most iterations (bridge solve + vehicle solves) per step [1], ≥ 1.
+    /// Most iterations (bridge solve + vehicle solves) per step \[1\], ≥ 1.
     pub max_iterations: u32,
 }
 
 impl IterationSettings {
     /// Defaults: tol = 1e-6 (forces agree far below the time-discretisation
     /// error), at most 50 iterations (the accelerated iteration needs at most
-    /// nt + 1 for this linear problem; 50 leaves room for rounding).
+    /// nt + 2 for this linear problem; 50 leaves room for rounding).
     pub const DEFAULT: Self = Self {
         tol: 1e-6,
         max_iterations: 50,
     };
-    /// Largest accepted tol [-]: beyond 10 % disagreement the forces are not
+    /// Largest accepted tol \[-\]: beyond 10 % disagreement the forces are not
     /// iterated at all in any useful sense.
     pub const MAX_TOL: f64 = 0.1;
 }
@@ -75,9 +76,9 @@ impl Default for IterationSettings {
 /// How one step's contact-force iteration went.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct IterationStats {
-    /// Iterations taken (0 for the initial state, which needs none) [1].
+    /// Iterations taken (0 for the initial state, which needs none) \[1\].
     pub iterations: u32,
-    /// Final relative disagreement ‖G(F) − F‖ / ‖G(F)‖ [-].
+    /// Final relative disagreement ‖G(F) − F‖ / ‖G(F)‖ \[-\].
     pub residual: f64,
 }
 
@@ -95,7 +96,7 @@ pub trait BridgeSubsystem {
     fn initialise(&mut self, forces: &[f64]);
     /// History terms of the step tₙ → tₙ₊₁ (once per step).
     fn prepare(&mut self);
-    /// Trial state at tₙ₊₁ under `forces`; writes the deck displacement w_i [m]
+    /// Trial state at tₙ₊₁ under `forces`; writes the deck displacement w_i \[m\]
     /// and its rate ẇ_i [m/s] (eq. 12, with each contact's speed `velocity` [m/s]).
     fn trial(&mut self, forces: &[f64], velocity: &[f64], w: &mut [f64], w_dot: &mut [f64]);
     /// Accepts the last trial as the state at tₙ₊₁.
@@ -119,7 +120,7 @@ pub struct UncoupledStepper<'a, B> {
     vehicles: VehicleSubsystems,
     accel: InterfaceQuasiNewton,
     shapes: Vec<ShapeSample>,
-    /// Per contact: roughness r [m] and its rate ṙ = v r'(x) [m/s].
+    /// Per contact: roughness r \[m\] and its rate ṙ = v r'(x) [m/s].
     road: Vec<f64>,
     road_rate: Vec<f64>,
     /// Converged contact forces of the current state [N].
@@ -218,7 +219,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         })
     }
 
-    /// Time step Δt [s].
+    /// Time step Δt \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -228,16 +229,13 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         self.bridge.unknowns()
     }
 
-    /// Contact positions, deck interpolation and roughness at time t [s].
+    /// Contact positions, deck interpolation and roughness at time t \[s\].
     fn update_contacts(&mut self, t: f64) {
         for (ci, c) in self.contacts.iter().enumerate() {
             let run = &self.problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
-            let on = self
-                .problem
-                .deck
-                .shape_at_into(x, y, &mut self.shapes[ci]);
+            let on = self.problem.deck.shape_at_into(x, y, &mut self.shapes[ci]);
             let (rough, slope) = self.problem.roughness.eval(x);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
@@ -288,8 +286,12 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         let mut k = 0;
         loop {
             k += 1;
-            self.bridge
-                .trial(&self.force_trial, &self.velocity, &mut self.w, &mut self.w_dot);
+            self.bridge.trial(
+                &self.force_trial,
+                &self.velocity,
+                &mut self.w,
+                &mut self.w_dot,
+            );
             self.set_base();
             self.vehicles
                 .trial(&self.contacts, &self.base, &self.base_rate);

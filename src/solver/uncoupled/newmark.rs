@@ -21,7 +21,7 @@ use nalgebra::DMatrix;
 /// The constants of the average-acceleration rule for one Δt.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct NewmarkConstants {
-    /// Δt [s].
+    /// Δt \[s\].
     pub dt: f64,
     /// a0 = 4/Δt² [1/s²].
     pub a0: f64,
@@ -166,7 +166,7 @@ impl VehicleSubsystems {
         })
     }
 
-    /// Z₀ = static equilibrium on the road heights `road` [m] (per contact,
+    /// Z₀ = static equilibrium on the road heights `road` \[m\] (per contact,
     /// flat order), Ż₀ = 0.
     pub fn initialise(&mut self, problem: &Problem, contacts: &[ContactRef], road: &[f64]) {
         let mut wheel_road = Vec::new();
@@ -213,7 +213,12 @@ impl VehicleSubsystems {
                 continue;
             }
             let o = c.dof_offset;
-            let u: f64 = c.ell.iter().zip(&self.z[o..o + c.ndv]).map(|(l, z)| l * z).sum();
+            let u: f64 = c
+                .ell
+                .iter()
+                .zip(&self.z[o..o + c.ndv])
+                .map(|(l, z)| l * z)
+                .sum();
             let u_dot: f64 = c
                 .ell
                 .iter()
@@ -228,7 +233,11 @@ impl VehicleSubsystems {
         }
         for b in &self.blocks {
             let (o, k) = (b.offset, b.ndv);
-            mat_vec(&b.mass_inv, &self.history[o..o + k], &mut self.z_ddot[o..o + k]);
+            mat_vec(
+                &b.mass_inv,
+                &self.history[o..o + k],
+                &mut self.z_ddot[o..o + k],
+            );
         }
         self.z1_ddot.copy_from_slice(&self.z_ddot);
     }
@@ -250,7 +259,7 @@ impl VehicleSubsystems {
         }
     }
 
-    /// Trial state at tₙ₊₁ on the base motion `base` [m], `base_rate` [m/s]
+    /// Trial state at tₙ₊₁ on the base motion `base` \[m\], `base_rate` [m/s]
     /// (per contact: w_i + r_i and ẇ_i + ṙ_i).
     pub fn trial(&mut self, contacts: &[ContactRef], base: &[f64], base_rate: &[f64]) {
         for (vi, b) in self.blocks.iter().enumerate() {
