@@ -154,6 +154,7 @@ mod tests {
                 "vbi.MidspanDeflection",
                 "vbi.ModalState",
                 "vbi.RunSummary",
+                "vbi.SolverIterations",
                 "vbi.VehicleState",
                 "vbi.WheelContact",
                 "vbi.WheelContacts",

@@ -229,42 +229,44 @@ struct LowRankDamping {
     /// Damped kept modes (2ξω > 0) and their 2ξω [1/s].
     modes: Vec<usize>,
     coef: Vec<f64>,
-    /// W = A⁻¹ B_d, row-major N × m (B_d: the damped columns of B = M Φ).
+    /// W = A⁻¹ B_d, mode-major m × N (B_d: the damped columns of B = M Φ).
     w: Vec<f64>,
     /// Cholesky factor of S = E⁻¹ + B_dᵀ W, m×m.
     s_factor: Vec<f64>,
 }
 
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// y += s x.
+fn axpy(s: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += s * xi;
+    }
+}
+
 impl LowRankDamping {
-    /// out += B_d diag(2ξω) B_dᵀ v (b = M Φ row-major N × r; scratch ≥ m).
-    fn add_product(&self, b: &[f64], r: usize, v: &[f64], out: &mut [f64], scratch: &mut [f64]) {
+    /// out += B_d diag(2ξω) B_dᵀ v (`bt` = (M Φ)ᵀ mode-major r × N; scratch ≥ m).
+    fn add_product(&self, bt: &[f64], v: &[f64], out: &mut [f64], scratch: &mut [f64]) {
         let n = v.len();
         for (a, &j) in self.modes.iter().enumerate() {
-            scratch[a] = self.coef[a] * (0..n).map(|k| b[k * r + j] * v[k]).sum::<f64>();
+            scratch[a] = self.coef[a] * dot(&bt[j * n..(j + 1) * n], v);
         }
-        for k in 0..n {
-            let mut s = 0.0;
-            for (a, &j) in self.modes.iter().enumerate() {
-                s += b[k * r + j] * scratch[a];
-            }
-            out[k] += s;
+        for (a, &j) in self.modes.iter().enumerate() {
+            axpy(scratch[a], &bt[j * n..(j + 1) * n], out);
         }
     }
 
     /// x ← x − W S⁻¹ B_dᵀ x: the Woodbury correction after x = A⁻¹ rhs.
-    fn correct(&self, b: &[f64], r: usize, x: &mut [f64], scratch: &mut [f64]) {
+    fn correct(&self, bt: &[f64], x: &mut [f64], scratch: &mut [f64]) {
         let (n, m) = (x.len(), self.modes.len());
         for (a, &j) in self.modes.iter().enumerate() {
-            scratch[a] = (0..n).map(|k| b[k * r + j] * x[k]).sum();
+            scratch[a] = dot(&bt[j * n..(j + 1) * n], x);
         }
         dense_cholesky_solve(&self.s_factor, &mut scratch[..m], m);
-        for k in 0..n {
-            let row = &self.w[k * m..(k + 1) * m];
-            x[k] -= row
-                .iter()
-                .zip(&scratch[..m])
-                .map(|(p, q)| p * q)
-                .sum::<f64>();
+        for a in 0..m {
+            axpy(-scratch[a], &self.w[a * n..(a + 1) * n], x);
         }
     }
 }
@@ -275,8 +277,8 @@ pub struct FullBridge<'a> {
     nc: NewmarkConstants,
     n: usize,
     r: usize,
-    /// B = M_b Φ, row-major N × r: the projection y = Bᵀ U.
-    b: Vec<f64>,
+    /// Bᵀ = (M_b Φ)ᵀ, mode-major r × N: the projection y = Bᵀ U.
+    bt: Vec<f64>,
     factor: SparseLlt,
     low_rank: Option<LowRankDamping>,
     /// Scratch for the low-rank terms (length r).
@@ -310,18 +312,14 @@ impl<'a> FullBridge<'a> {
                 reason: "the FE matrices and the modal basis have different sizes",
             });
         }
-        // B = M Φ, column by column.
-        let mut b = vec![0.0; n * r];
-        let (mut phi_col, mut b_col) = (vec![0.0; n], vec![0.0; n]);
+        // Bᵀ = (M Φ)ᵀ, mode by mode (M symmetric).
+        let mut bt = vec![0.0; r * n];
+        let mut phi_col = vec![0.0; n];
         for j in 0..r {
             for k in 0..n {
                 phi_col[k] = modal.phi_row(k)[j];
             }
-            b_col.fill(0.0);
-            spmv_add(fe.mass.as_ref(), &phi_col, &mut b_col, 1.0);
-            for k in 0..n {
-                b[k * r + j] = b_col[k];
-            }
+            spmv_add(fe.mass.as_ref(), &phi_col, &mut bt[j * n..(j + 1) * n], 1.0);
         }
         let (c_mass, c_stiff) = match fe.damping {
             FullDamping::Rayleigh { a0, a1 } => (a0, a1),
@@ -352,7 +350,7 @@ impl<'a> FullBridge<'a> {
         )?;
         let low_rank = match fe.damping {
             FullDamping::KeptModes => {
-                low_rank_damping(&mut factor, &b, n, r, &problem.two_xi_omega, nc)?
+                low_rank_damping(&mut factor, &bt, n, &problem.two_xi_omega, nc)?
             }
             _ => None,
         };
@@ -361,7 +359,7 @@ impl<'a> FullBridge<'a> {
             nc,
             n,
             r,
-            b,
+            bt,
             factor,
             low_rank,
             scratch: vec![0.0; r],
@@ -382,7 +380,7 @@ impl<'a> FullBridge<'a> {
     fn solve_in_place(&mut self, x: &mut [f64]) {
         self.factor.solve_in_place(x);
         if let Some(lr) = &self.low_rank {
-            lr.correct(&self.b, self.r, x, &mut self.scratch);
+            lr.correct(&self.bt, x, &mut self.scratch);
         }
     }
 }
@@ -391,33 +389,29 @@ impl<'a> FullBridge<'a> {
 /// the kept modes with 2ξω > 0.
 fn low_rank_damping(
     factor: &mut SparseLlt,
-    b: &[f64],
+    bt: &[f64],
     n: usize,
-    r: usize,
     two_xi_omega: &[f64],
     nc: NewmarkConstants,
 ) -> Result<Option<LowRankDamping>, SolverError> {
-    let modes: Vec<usize> = (0..r).filter(|&j| two_xi_omega[j] > 0.0).collect();
+    let modes: Vec<usize> = (0..two_xi_omega.len())
+        .filter(|&j| two_xi_omega[j] > 0.0)
+        .collect();
     let m = modes.len();
     if m == 0 {
         return Ok(None);
     }
     let coef: Vec<f64> = modes.iter().map(|&j| two_xi_omega[j]).collect();
-    let mut w = vec![0.0; n * m];
-    let mut col = vec![0.0; n];
+    let mut w = vec![0.0; m * n];
     for (a, &j) in modes.iter().enumerate() {
-        for k in 0..n {
-            col[k] = b[k * r + j];
-        }
-        factor.solve_in_place(&mut col);
-        for k in 0..n {
-            w[k * m + a] = col[k];
-        }
+        let col = &mut w[a * n..(a + 1) * n];
+        col.copy_from_slice(&bt[j * n..(j + 1) * n]);
+        factor.solve_in_place(col);
     }
     let mut s = vec![0.0; m * m];
     for (a, &ja) in modes.iter().enumerate() {
         for c in 0..m {
-            s[a * m + c] = (0..n).map(|k| b[k * r + ja] * w[k * m + c]).sum();
+            s[a * m + c] = dot(&bt[ja * n..(ja + 1) * n], &w[c * n..(c + 1) * n]);
         }
         s[a * m + a] += 1.0 / (nc.a1 * coef[a]);
     }
@@ -489,13 +483,7 @@ impl BridgeSubsystem for FullBridge<'_> {
             );
         }
         if let Some(lr) = &self.low_rank {
-            lr.add_product(
-                &self.b,
-                self.r,
-                &self.tmp_k,
-                &mut self.history,
-                &mut self.scratch,
-            );
+            lr.add_product(&self.bt, &self.tmp_k, &mut self.history, &mut self.scratch);
         }
     }
 
@@ -538,18 +526,12 @@ impl BridgeSubsystem for FullBridge<'_> {
     }
 
     fn modal_state_into(&self, q: &mut [f64], q_dot: &mut [f64], q_ddot: &mut [f64]) {
-        let r = self.r;
-        q.fill(0.0);
-        q_dot.fill(0.0);
-        q_ddot.fill(0.0);
-        for k in 0..self.n {
-            let row = &self.b[k * r..(k + 1) * r];
-            let (u, v, a) = (self.u[k], self.u_dot[k], self.u_ddot[k]);
-            for j in 0..r {
-                q[j] += row[j] * u;
-                q_dot[j] += row[j] * v;
-                q_ddot[j] += row[j] * a;
-            }
+        let n = self.n;
+        for j in 0..self.r {
+            let row = &self.bt[j * n..(j + 1) * n];
+            q[j] = dot(row, &self.u);
+            q_dot[j] = dot(row, &self.u_dot);
+            q_ddot[j] = dot(row, &self.u_ddot);
         }
     }
 }

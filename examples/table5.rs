@@ -1,0 +1,204 @@
+//! The seed paper's Table 5 analog (issue 4): wall time of the coupled
+//! method, the modal uncoupled iteration and the full-FE uncoupled iteration
+//! on Example 1's beam (`example1-case2.toml`, 20 elements, 10 modes) and a
+//! 200-element two-span beam (`two-span-200.toml`, 399 dofs, 10 modes),
+//! measured side by side in one run, twice:
+//!
+//! (a) every method at the same Δt (the config's `auto`: 0.8 × the
+//!     central-difference limit);
+//! (b) every method at the largest Δt whose midspan deflection stays within
+//!     1 % (relative L2) of a converged reference: the full FE model
+//!     (`uncoupled-full`) at Δt = limit/32, the most complete model, converged
+//!     in Δt (its own Δt-halving difference is printed). Central difference
+//!     cannot exceed its stability limit; Newmark can, so the search doubles Δt
+//!     from the limit until the error exceeds 1 %, then bisects 8 times
+//!     (the error need not be monotone in Δt: the result is the largest Δt
+//!     found this way).
+//!
+//! Run: `cargo run --release --example table5` (about a minute on one core).
+//! Wall times are the fastest of repeated runs (about 0.5 s of runs each).
+
+use std::path::PathBuf;
+use vbi::config::schema::Method;
+use vbi::config::Scenario;
+use vbi::run::compare::{relative_l2, run_method, Comparison, MethodRun};
+use vbi::run::MidspanHistory;
+
+/// Each method is run until about this much wall time is spent (at least 3
+/// runs), and the fastest run is kept [s].
+const TIMING_BUDGET: f64 = 0.5;
+/// Accuracy bar of comparison (b): relative L2 of the midspan deflection.
+const BAR: f64 = 0.01;
+
+fn scenario(config: &str, method: Method) -> Result<Scenario, Box<dyn std::error::Error>> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("configs")
+        .join(config);
+    let set = vec![format!("solver.method=\"{}\"", method.name())];
+    let loaded = vbi::config::load(&path, &set)?;
+    Ok(vbi::config::build_scenario(&loaded)?)
+}
+
+/// The scenario at another Δt over the same simulated time.
+fn at_dt(mut s: Scenario, t_end: f64, dt: f64) -> Scenario {
+    s.dt = dt;
+    s.steps = (t_end / dt).ceil() as u64;
+    s
+}
+
+fn error_at(
+    config: &str,
+    method: Method,
+    t_end: f64,
+    dt: f64,
+    reference: &MidspanHistory,
+) -> Result<f64, Box<dyn std::error::Error>> {
+    let s = at_dt(scenario(config, method)?, t_end, dt);
+    Ok(match vbi::run::midspan_history(&s) {
+        Ok(h) => relative_l2(reference, &h),
+        // A step that does not converge counts as failing the bar.
+        Err(_) => f64::INFINITY,
+    })
+}
+
+/// Largest Δt meeting the bar (see the module docs).
+fn largest_dt(
+    config: &str,
+    method: Method,
+    t_end: f64,
+    limit: f64,
+    reference: &MidspanHistory,
+) -> Result<(f64, f64), Box<dyn std::error::Error>> {
+    // Central difference: 0.999 × the limit at most (at the limit it is
+    // marginally stable).
+    let start = 0.999 * limit;
+    let mut e = error_at(config, method, t_end, start, reference)?;
+    let (mut lo, mut hi);
+    if e <= BAR {
+        if method == Method::Coupled {
+            return Ok((start, e));
+        }
+        lo = (start, e);
+        hi = None;
+        // Doubling; stop once a run would have fewer than 20 steps.
+        while t_end / (2.0 * lo.0) >= 20.0 {
+            let dt = 2.0 * lo.0;
+            e = error_at(config, method, t_end, dt, reference)?;
+            if e <= BAR {
+                lo = (dt, e);
+            } else {
+                hi = Some(dt);
+                break;
+            }
+        }
+    } else {
+        hi = Some(start);
+        let mut dt = start;
+        loop {
+            dt /= 2.0;
+            e = error_at(config, method, t_end, dt, reference)?;
+            if e <= BAR {
+                lo = (dt, e);
+                break;
+            }
+            hi = Some(dt);
+        }
+    }
+    if let Some(mut hi) = hi {
+        for _ in 0..8 {
+            let mid = 0.5 * (lo.0 + hi);
+            let e = error_at(config, method, t_end, mid, reference)?;
+            if e <= BAR {
+                lo = (mid, e);
+            } else {
+                hi = mid;
+            }
+        }
+    }
+    Ok(lo)
+}
+
+/// The run with a stable wall time: repeated, fastest kept.
+fn timed(s: &Scenario) -> Result<MethodRun, Box<dyn std::error::Error>> {
+    let once = run_method(s, 1)?.wall_time.as_secs_f64().max(1e-7);
+    let repeats = ((TIMING_BUDGET / once).ceil() as usize).clamp(3, 5000);
+    Ok(run_method(s, repeats)?)
+}
+
+fn ratio_line(c: &Comparison) -> String {
+    let wall = |m: Method| {
+        c.rows
+            .iter()
+            .find(|r| r.run.method == m)
+            .map_or(f64::NAN, |r| r.run.wall_time.as_secs_f64())
+    };
+    let coupled = wall(Method::Coupled);
+    format!(
+        "coupled/uncoupled-full time ratio {:.3}, coupled/uncoupled-modal {:.3}, uncoupled-modal/uncoupled-full {:.3}",
+        coupled / wall(Method::UncoupledFull),
+        coupled / wall(Method::UncoupledModal),
+        wall(Method::UncoupledModal) / wall(Method::UncoupledFull),
+    )
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    for config in ["example1-case2.toml", "two-span-200.toml"] {
+        let base = scenario(config, Method::Coupled)?;
+        let limit = base.stability.dt_max;
+        let t_end = base.steps as f64 * base.dt;
+        println!(
+            "=== {config}: {} s simulated, central-difference limit {:.4e} s, {} modes, {} FE dofs",
+            t_end,
+            limit,
+            base.model.problem.mode_count(),
+            base.model
+                .problem
+                .fe
+                .as_ref()
+                .map_or(0, vbi::solver::uncoupled::FullModel::dof_count)
+        );
+
+        // (a) Same Δt.
+        let mut runs = Vec::new();
+        for m in Method::ALL {
+            runs.push(timed(&scenario(config, m)?)?);
+        }
+        let same = Comparison::new(runs);
+        println!("(a) all methods at the same dt (auto = 0.8 × limit):");
+        print!("{}", same.table());
+        println!("    {}", ratio_line(&same));
+
+        // (b) Largest Δt within 1 % of the converged reference.
+        let reference_dt = limit / 32.0;
+        let reference = vbi::run::midspan_history(&at_dt(
+            scenario(config, Method::UncoupledFull)?,
+            t_end,
+            reference_dt,
+        ))?;
+        let finer = vbi::run::midspan_history(&at_dt(
+            scenario(config, Method::UncoupledFull)?,
+            t_end,
+            reference_dt / 2.0,
+        ))?;
+        println!(
+            "(b) reference: uncoupled-full at dt = {reference_dt:.3e} s (L2 to dt/2: {:.2e}); bar {BAR}",
+            relative_l2(&finer, &reference)
+        );
+        let mut runs: Vec<MethodRun> = Vec::new();
+        for m in Method::ALL {
+            let (dt, e) = largest_dt(config, m, t_end, limit, &reference)?;
+            let run = timed(&at_dt(scenario(config, m)?, t_end, dt))?;
+            println!(
+                "    {:<16} largest dt {dt:.4e} s = {:.2} × limit, L2 vs reference {e:.3e}",
+                m.name(),
+                dt / limit
+            );
+            runs.push(run);
+        }
+        let fair = Comparison::new(runs);
+        print!("{}", fair.table());
+        println!("    {}", ratio_line(&fair));
+        println!();
+    }
+    Ok(())
+}
