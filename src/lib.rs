@@ -4,8 +4,8 @@
 //!
 //! - [`model`]: the physics — bridge finite elements and their modes, vehicles,
 //!   deck roughness. No I/O.
-//! - [`solver`]: the coupled central-difference stepper (and, later, the uncoupled
-//!   iteration), the static reference and the stepping driver. No I/O.
+//! - [`solver`]: the coupled central-difference stepper, the uncoupled Newmark
+//!   iterations (modal and full FE), the static reference. No I/O.
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.

@@ -243,6 +243,47 @@ fn non_convergence_names_the_step_and_time() {
 }
 
 #[test]
+fn vbi_compare_prints_the_table_and_rejects_unknown_methods() {
+    let vbi = env!("CARGO_BIN_EXE_vbi");
+    let config = common::config_path("moving-force.toml");
+    let out = std::process::Command::new(vbi)
+        .arg("compare")
+        .arg(&config)
+        .args(["--methods", "coupled,uncoupled-modal,uncoupled-full"])
+        .output()
+        .expect("run vbi");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = stdout.lines().collect();
+    // Header line, column titles, one row per method in order.
+    assert_eq!(lines.len(), 5, "{stdout}");
+    assert!(lines[1].starts_with("method"));
+    for (line, name) in lines[2..]
+        .iter()
+        .zip(["coupled", "uncoupled-modal", "uncoupled-full"])
+    {
+        assert!(line.starts_with(name), "{line}");
+    }
+    // A moving force needs exactly one iteration per step.
+    assert!(lines[3].contains(" 1.00 "), "{}", lines[3]);
+    let bad = std::process::Command::new(vbi)
+        .arg("compare")
+        .arg(&config)
+        .args(["--methods", "coupled,uncoupled"])
+        .output()
+        .expect("run vbi");
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr.contains("unknown method `uncoupled`"), "{stderr}");
+}
+
+#[test]
 fn tolerance_misuse_is_a_config_error_naming_the_key() {
     let path = common::config_path("example1-case1.toml");
     for (set, key) in [
@@ -369,7 +410,7 @@ fn uncoupled_steps_allocate_nothing() {
             ),
         ];
         for (name, stepper) in &mut steppers {
-            // t = 0 (allocates once: the full model factorises M there) and one step.
+            // t = 0 (computed by the constructor) and one step.
             stepper.advance().expect("initial state");
             stepper.advance().expect("step 1");
             let before = allocations();

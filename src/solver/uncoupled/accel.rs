@@ -167,7 +167,7 @@ mod tests {
     /// about 40 (plain substitution diverges): IQN-ILS must reach the fixed
     /// point at the (n + 1)-th update: at most n + 2 = 5 evaluations.
     #[test]
-    fn affine_map_converges_in_n_plus_one_evaluations() {
+    fn affine_map_converges_in_n_plus_two_evaluations() {
         let j = [[-40.0, 3.0, 0.5], [2.0, -25.0, 1.0], [0.0, 1.5, -0.2]];
         let b = [7.0, -3.0, 2.0];
         let g_of = |f: &[f64], out: &mut [f64]| {

@@ -235,8 +235,20 @@ struct LowRankDamping {
     s_factor: Vec<f64>,
 }
 
+/// aᵀb with four independent partial sums, so that the compiler can
+/// vectorise it (a plain `sum` is sequential in floating point).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a4, b4) = (a[..n].chunks_exact(4), b[..n].chunks_exact(4));
+    let (ra, rb) = (a4.remainder(), b4.remainder());
+    let mut acc = [0.0; 4];
+    for (x, y) in a4.zip(b4) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// y += s x.
@@ -441,7 +453,8 @@ impl BridgeSubsystem for FullBridge<'_> {
         self.u.fill(0.0);
         self.u_dot.fill(0.0);
         self.u1.fill(0.0);
-        // M Ü₀ = −Σ N_i F_i (U₀ = U̇₀ = 0). M is factorised only here, once.
+        // M Ü₀ = −Σ N_i F_i (U₀ = U̇₀ = 0). M is factorised only here, at
+        // construction, and only when a contact starts on the deck.
         let mut load = vec![0.0; self.n];
         for (s, f) in self.shapes.iter().zip(forces) {
             for k in 0..s.len {

@@ -92,7 +92,8 @@ pub trait BridgeSubsystem {
     /// being solved for; off-deck contacts have `len = 0`.
     fn set_contacts(&mut self, shapes: &[ShapeSample]);
     /// State at t = 0: at rest and undeformed, accelerated by the loads
-    /// −Σ N_i F_i of `forces` [N, compression positive] at the geometry set last.
+    /// −Σ N_i F_i of `forces` [N, compression positive] at the geometry set
+    /// last. Called once, by the stepper's constructor (may allocate).
     fn initialise(&mut self, forces: &[f64]);
     /// History terms of the step tₙ → tₙ₊₁ (once per step).
     fn prepare(&mut self);
@@ -192,7 +193,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .map(|c| problem.traffic[c.vehicle].velocity)
             .collect();
         let vehicles = VehicleSubsystems::new(problem, &contacts, nc)?;
-        Ok(Self {
+        let mut stepper = Self {
             problem,
             dt: nc.dt,
             settings,
@@ -216,7 +217,9 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             started: false,
             stats: IterationStats::default(),
             snapshot: Snapshot::for_problem(problem),
-        })
+        };
+        stepper.initialise();
+        Ok(stepper)
     }
 
     /// Time step Δt \[s\].
@@ -353,15 +356,14 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
 }
 
 impl<B: BridgeSubsystem> Stepper for UncoupledStepper<'_, B> {
-    /// The first call yields the state at t = 0; each later call one Newmark
-    /// step (the same time grid as the coupled stepper).
+    /// The first call yields the state at t = 0 (computed by the
+    /// constructor); each later call one Newmark step (the same time grid as
+    /// the coupled stepper).
     fn advance(&mut self) -> Result<(), SolverError> {
         if self.started {
             self.newmark_step()?;
-        } else {
-            self.initialise();
-            self.started = true;
         }
+        self.started = true;
         self.fill_snapshot();
         Ok(())
     }
