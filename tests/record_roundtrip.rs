@@ -259,6 +259,8 @@ fn check_message(topic: Topic, k: u64, data: &[u8]) {
         Topic::RunSummary => assert_eq!(RunSummary::decode(data).unwrap(), run_summary()),
         // Not written by this synthetic recording (uncoupled methods only).
         Topic::SolverIterations => panic!("unexpected /solver/iterations message"),
+        // The synthetic recording has no 3-D scene (tests/scene.rs covers it).
+        Topic::Scene | Topic::Tf => panic!("unexpected {topic} in the synthetic recording"),
     }
 }
 

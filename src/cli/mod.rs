@@ -1,6 +1,7 @@
 //! The command line: clap definitions and one file per subcommand.
 
 mod compare;
+mod diff;
 mod info;
 mod modes;
 mod run;
@@ -26,6 +27,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Run several methods on one config and print a Table 5-like comparison.
     Compare(compare::CompareArgs),
+    /// Compare two recordings field by field (exit 0 within tolerance, 1 differ, 2 error).
+    Diff(diff::DiffArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -35,5 +38,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Modes(args) => modes::run(args),
         Command::Info(args) => info::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::Diff(args) => diff::run(args),
     }
 }

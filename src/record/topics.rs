@@ -10,8 +10,12 @@
 //! | `/vehicles/<i>/contacts` | `vbi.WheelContacts`     |
 //! | `/run/summary`           | `vbi.RunSummary`        |
 //! | `/solver/iterations`     | `vbi.SolverIterations`  |
+//! | `/scene`                 | `foxglove.SceneUpdate`  |
+//! | `/tf`                    | `foxglove.FrameTransform` |
 //!
-//! `<i>` is the 0-based vehicle index in configuration order.
+//! `<i>` is the 0-based vehicle index in configuration order. `/scene` and
+//! `/tf` are the 3-D view for Foxglove (see [`crate::scene`]), written at the
+//! scene rate rather than every recorded step.
 
 use std::fmt;
 
@@ -28,6 +32,8 @@ const MIDSPAN: &str = "/bridge/midspan";
 const MODAL: &str = "/bridge/modal";
 const RUN_SUMMARY: &str = "/run/summary";
 const SOLVER_ITERATIONS: &str = "/solver/iterations";
+const SCENE: &str = "/scene";
+const TF: &str = "/tf";
 const VEHICLES_PREFIX: &str = "/vehicles/";
 const VEHICLE_STATE_SUFFIX: &str = "/state";
 const VEHICLE_CONTACTS_SUFFIX: &str = "/contacts";
@@ -48,6 +54,12 @@ pub enum Topic {
     /// `/solver/iterations` → [`proto::SolverIterations`], per recorded step
     /// of the uncoupled (iterative) methods only.
     SolverIterations,
+    /// `/scene` → [`proto::foxglove::SceneUpdate`]: deck, vehicles and
+    /// contact forces drawn for Foxglove's 3-D panel.
+    Scene,
+    /// `/tf` → [`proto::foxglove::FrameTransform`]: the pose of each
+    /// vehicle's frame in the bridge frame, one message per vehicle.
+    Tf,
 }
 
 impl Topic {
@@ -60,6 +72,8 @@ impl Topic {
             Topic::VehicleContacts(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_CONTACTS_SUFFIX}"),
             Topic::RunSummary => RUN_SUMMARY.to_owned(),
             Topic::SolverIterations => SOLVER_ITERATIONS.to_owned(),
+            Topic::Scene => SCENE.to_owned(),
+            Topic::Tf => TF.to_owned(),
         }
     }
 
@@ -73,6 +87,8 @@ impl Topic {
             Topic::VehicleContacts(_) => proto::WheelContacts::full_name(),
             Topic::RunSummary => proto::RunSummary::full_name(),
             Topic::SolverIterations => proto::SolverIterations::full_name(),
+            Topic::Scene => proto::foxglove::SceneUpdate::full_name(),
+            Topic::Tf => proto::foxglove::FrameTransform::full_name(),
         }
     }
 
@@ -84,6 +100,8 @@ impl Topic {
             MODAL => return Some(Topic::Modal),
             RUN_SUMMARY => return Some(Topic::RunSummary),
             SOLVER_ITERATIONS => return Some(Topic::SolverIterations),
+            SCENE => return Some(Topic::Scene),
+            TF => return Some(Topic::Tf),
             _ => {}
         }
         let rest = topic.strip_prefix(VEHICLES_PREFIX)?;
@@ -126,6 +144,8 @@ mod tests {
             Topic::VehicleContacts(3),
             Topic::RunSummary,
             Topic::SolverIterations,
+            Topic::Scene,
+            Topic::Tf,
         ] {
             assert_eq!(Topic::parse(&topic.name()), Some(topic));
         }
@@ -151,5 +171,11 @@ mod tests {
             "vbi.SolverIterations"
         );
         assert_eq!(Topic::VehicleContacts(7).name(), "/vehicles/7/contacts");
+        assert_eq!(Topic::Scene.schema_name(), "foxglove.SceneUpdate");
+        assert_eq!(Topic::Tf.schema_name(), "foxglove.FrameTransform");
+        assert_eq!(
+            (Topic::Scene.name(), Topic::Tf.name()),
+            ("/scene".into(), "/tf".into())
+        );
     }
 }

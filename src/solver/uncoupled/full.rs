@@ -102,6 +102,29 @@ impl FullModel {
         })
     }
 
+    /// From (row, col, value) triplets of K_b and M_b on `n` free dofs,
+    /// duplicates summed (both triangles given).
+    pub fn from_triplets(
+        n: usize,
+        k: &[(usize, usize, f64)],
+        m: &[(usize, usize, f64)],
+        damping: FullDamping,
+    ) -> Result<Self, SolverError> {
+        let sparse = |t: &[(usize, usize, f64)]| {
+            let t: Vec<Triplet<usize, usize, f64>> =
+                t.iter().map(|&(i, j, v)| Triplet::new(i, j, v)).collect();
+            SparseColMat::try_new_from_triplets(n, n, &t).map_err(|_| SolverError::Unsupported {
+                method: METHOD,
+                reason: "the FE matrices could not be stored as sparse matrices",
+            })
+        };
+        Ok(Self {
+            stiffness: sparse(k)?,
+            mass: sparse(m)?,
+            damping,
+        })
+    }
+
     /// Number of free dofs N.
     pub fn dof_count(&self) -> usize {
         self.stiffness.nrows()
