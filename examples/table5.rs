@@ -1,8 +1,10 @@
 //! The seed paper's Table 5 analog (issue 4): wall time of the coupled
 //! method, the modal uncoupled iteration and the full-FE uncoupled iteration
-//! on Example 1's beam (`example1-case2.toml`, 20 elements, 10 modes) and a
-//! 200-element two-span beam (`two-span-200.toml`, 399 dofs, 10 modes),
-//! measured side by side in one run, twice:
+//! on three bridges of growing size: Example 1's beam (`example1-case2.toml`,
+//! 40 dofs, 10 modes), Example 2's plate (`example2.toml`, 200 dofs, 20 modes,
+//! the seven-dof car at 20 m/s) and a 200-element two-span beam
+//! (`two-span-200.toml`, 399 dofs, 10 modes), measured side by side in one
+//! run, twice:
 //!
 //! (a) every method at the same Δt (the config's `auto`: 0.8 × the
 //!     central-difference limit);
@@ -142,7 +144,7 @@ fn ratio_line(c: &Comparison) -> String {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    for config in ["example1-case2.toml", "two-span-200.toml"] {
+    for config in ["example1-case2.toml", "example2.toml", "two-span-200.toml"] {
         let base = scenario(config, Method::Coupled)?;
         let limit = base.stability.dt_max;
         let t_end = base.steps as f64 * base.dt;

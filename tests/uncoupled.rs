@@ -139,6 +139,34 @@ fn uncoupled_full_converges_to_coupled_as_modes_grow() {
 }
 
 #[test]
+fn the_plate_of_example_2_agrees_across_methods() {
+    // Example 2 (BFS plate, 20 modes, seven-dof car, 4 wheels): the full FE
+    // plate (its sparse K and M from the element triplets) and the modal
+    // iteration against the coupled method at the config's Δt.
+    let config = "example2.toml";
+    let dt = common::scenario(config, &[]).1.dt;
+    let coupled = run_at(config, Method::Coupled, dt, &[]);
+    for method in [Method::UncoupledModal, Method::UncoupledFull] {
+        let run = run_at(config, method, dt, &[]);
+        let e = relative_l2(&coupled.history, &run.history);
+        let max = run.history.iterations.iter().copied().max().unwrap_or(0);
+        println!(
+            "example2, {} ({} unknowns): L2 vs coupled {e:.3e}, IF {:.5} vs {:.5}, {:.2} iterations/step (max {max})",
+            method.name(),
+            run.bridge_unknowns,
+            run.impact_factor(),
+            coupled.impact_factor(),
+            run.history.mean_iterations().unwrap_or(f64::NAN)
+        );
+        // Two second-order integrators at 0.8 × the explicit limit, where the
+        // beams above agree to ~1e-4: 1e-3 leaves room for the plate's
+        // truncated modes (uncoupled-full); nt + 2 = 6 iterations at most.
+        assert!(e < 1e-3, "{}: {e}", method.name());
+        assert!(max <= 6, "{}: {max}", method.name());
+    }
+}
+
+#[test]
 fn a_moving_force_needs_one_iteration_per_step() {
     // Prescribed loads: G(F) = F exactly, so every step converges at the first
     // evaluation with a zero residual, and both uncoupled variants are plain
