@@ -1,5 +1,6 @@
 //! The command line: clap definitions and one file per subcommand.
 
+mod compare;
 mod diff;
 mod info;
 mod modes;
@@ -24,6 +25,8 @@ enum Command {
     Modes(modes::ModesArgs),
     /// Describe a recording: topics, counts, time span, metadata, summary.
     Info(info::InfoArgs),
+    /// Run several methods on one config and print a Table 5-like comparison.
+    Compare(compare::CompareArgs),
     /// Compare two recordings field by field (exit 0 within tolerance, 1 differ, 2 error).
     Diff(diff::DiffArgs),
 }
@@ -34,6 +37,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(args) => run::run(args),
         Command::Modes(args) => modes::run(args),
         Command::Info(args) => info::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Diff(args) => diff::run(args),
     }
 }

@@ -13,6 +13,7 @@ use crate::model::vehicle::{Car7Dof, Corner};
 use crate::model::ShapeSample;
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::Problem;
+use crate::solver::uncoupled::FullModel;
 
 /// Builds the model of a config whose `bridge.type` is `plate`.
 pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
@@ -59,7 +60,7 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
     let modal = plate
         .modes(b.modes)
         .map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
-    let two_xi_omega = modal_damping(cfg, b.damping.as_ref(), &modal)?;
+    let (two_xi_omega, fe_damping) = modal_damping(cfg, b.damping.as_ref(), &modal)?;
 
     let (length, half) = (b.length, 0.5 * b.width);
     let probe_x = b.probe_x.unwrap_or(0.5 * length);
@@ -96,12 +97,18 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
         traffic.push(run);
     }
 
+    let (k_triplets, m_triplets) = plate.stiffness_and_mass_triplets();
     let mut problem = Problem {
         modal,
         two_xi_omega,
         deck: Box::new(plate.clone()),
         roughness: RoughnessProfile::flat(),
         traffic,
+        // The FE matrices, kept for `uncoupled-full` (issue 4).
+        fe: Some(
+            FullModel::from_triplets(n_free, &k_triplets, &m_triplets, fe_damping)
+                .map_err(|e| cfg.key_error("bridge", e.to_string()))?,
+        ),
     };
     let crossing_time = problem.crossing_end_time();
     problem.roughness = roughness(cfg, &problem, crossing_time, (0.0, length))?;

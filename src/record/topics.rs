@@ -9,6 +9,7 @@
 //! | `/vehicles/<i>/state`    | `vbi.VehicleState`      |
 //! | `/vehicles/<i>/contacts` | `vbi.WheelContacts`     |
 //! | `/run/summary`           | `vbi.RunSummary`        |
+//! | `/solver/iterations`     | `vbi.SolverIterations`  |
 //! | `/scene`                 | `foxglove.SceneUpdate`  |
 //! | `/tf`                    | `foxglove.FrameTransform` |
 //!
@@ -30,6 +31,7 @@ pub const SCHEMA_ENCODING: &str = "protobuf";
 const MIDSPAN: &str = "/bridge/midspan";
 const MODAL: &str = "/bridge/modal";
 const RUN_SUMMARY: &str = "/run/summary";
+const SOLVER_ITERATIONS: &str = "/solver/iterations";
 const SCENE: &str = "/scene";
 const TF: &str = "/tf";
 const VEHICLES_PREFIX: &str = "/vehicles/";
@@ -49,6 +51,9 @@ pub enum Topic {
     VehicleContacts(usize),
     /// `/run/summary` → [`proto::RunSummary`], one message at the end of a run.
     RunSummary,
+    /// `/solver/iterations` → [`proto::SolverIterations`], per recorded step
+    /// of the uncoupled (iterative) methods only.
+    SolverIterations,
     /// `/scene` → [`proto::foxglove::SceneUpdate`]: deck, vehicles and
     /// contact forces drawn for Foxglove's 3-D panel.
     Scene,
@@ -66,6 +71,7 @@ impl Topic {
             Topic::VehicleState(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_STATE_SUFFIX}"),
             Topic::VehicleContacts(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_CONTACTS_SUFFIX}"),
             Topic::RunSummary => RUN_SUMMARY.to_owned(),
+            Topic::SolverIterations => SOLVER_ITERATIONS.to_owned(),
             Topic::Scene => SCENE.to_owned(),
             Topic::Tf => TF.to_owned(),
         }
@@ -80,6 +86,7 @@ impl Topic {
             Topic::VehicleState(_) => proto::VehicleState::full_name(),
             Topic::VehicleContacts(_) => proto::WheelContacts::full_name(),
             Topic::RunSummary => proto::RunSummary::full_name(),
+            Topic::SolverIterations => proto::SolverIterations::full_name(),
             Topic::Scene => proto::foxglove::SceneUpdate::full_name(),
             Topic::Tf => proto::foxglove::FrameTransform::full_name(),
         }
@@ -92,6 +99,7 @@ impl Topic {
             MIDSPAN => return Some(Topic::Midspan),
             MODAL => return Some(Topic::Modal),
             RUN_SUMMARY => return Some(Topic::RunSummary),
+            SOLVER_ITERATIONS => return Some(Topic::SolverIterations),
             SCENE => return Some(Topic::Scene),
             TF => return Some(Topic::Tf),
             _ => {}
@@ -135,6 +143,7 @@ mod tests {
             Topic::VehicleState(12),
             Topic::VehicleContacts(3),
             Topic::RunSummary,
+            Topic::SolverIterations,
             Topic::Scene,
             Topic::Tf,
         ] {
@@ -157,6 +166,10 @@ mod tests {
         assert_eq!(Topic::VehicleState(1).schema_name(), "vbi.VehicleState");
         assert_eq!(Topic::VehicleContacts(1).schema_name(), "vbi.WheelContacts");
         assert_eq!(Topic::RunSummary.schema_name(), "vbi.RunSummary");
+        assert_eq!(
+            Topic::SolverIterations.schema_name(),
+            "vbi.SolverIterations"
+        );
         assert_eq!(Topic::VehicleContacts(7).name(), "/vehicles/7/contacts");
         assert_eq!(Topic::Scene.schema_name(), "foxglove.SceneUpdate");
         assert_eq!(Topic::Tf.schema_name(), "foxglove.FrameTransform");
