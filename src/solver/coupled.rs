@@ -13,9 +13,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::model::ShapeSample;
+use crate::solver::dense::{cholesky_in_place, cholesky_solve, dot, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
-use nalgebra::DMatrix;
 
 /// One vehicle's constant blocks, row-major ndv×ndv.
 struct VehicleBlock {
@@ -30,66 +30,6 @@ struct VehicleBlock {
     lhs_inv: Vec<f64>,
     gravity: Vec<f64>,
     velocity: f64,
-}
-
-/// y += A x for a row-major n×n block A.
-fn mat_vec_add(a: &[f64], x: &[f64], y: &mut [f64], scale: f64) {
-    let n = x.len();
-    for (i, yi) in y.iter_mut().enumerate() {
-        let row = &a[i * n..(i + 1) * n];
-        *yi += scale * row.iter().zip(x).map(|(p, q)| p * q).sum::<f64>();
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| p * q).sum()
-}
-
-fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
-    let mut out = Vec::with_capacity(m.len());
-    for i in 0..m.nrows() {
-        for j in 0..m.ncols() {
-            out.push(m[(i, j)]);
-        }
-    }
-    out
-}
-
-/// In-place Cholesky solve of the small SPD system S x = b (S overwritten).
-fn cholesky_solve_in_place(s: &mut [f64], b: &mut [f64], m: usize) -> bool {
-    for j in 0..m {
-        let mut d = s[j * m + j];
-        for k in 0..j {
-            d -= s[j * m + k] * s[j * m + k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        s[j * m + j] = d;
-        for i in j + 1..m {
-            let mut v = s[i * m + j];
-            for k in 0..j {
-                v -= s[i * m + k] * s[j * m + k];
-            }
-            s[i * m + j] = v / d;
-        }
-    }
-    for i in 0..m {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= s[i * m + k] * b[k];
-        }
-        b[i] = v / s[i * m + i];
-    }
-    for i in (0..m).rev() {
-        let mut v = b[i];
-        for k in i + 1..m {
-            v -= s[k * m + i] * b[k];
-        }
-        b[i] = v / s[i * m + i];
-    }
-    true
 }
 
 /// Central-difference stepper of the coupled supersystem. Built once (all
@@ -416,7 +356,9 @@ impl<'a> CoupledStepper<'a> {
         // S is symmetric positive definite (D⁻¹ > 0, B⁻¹ SPD); the in-place
         // Cholesky cannot fail for physical input, and a failure would only
         // surface as a non-finite state, caught by the divergence check.
-        if !cholesky_solve_in_place(&mut self.s, &mut self.lambda, m) {
+        if cholesky_in_place(&mut self.s, m) {
+            cholesky_solve(&self.s, &mut self.lambda, m);
+        } else {
             self.lambda.fill(f64::NAN);
         }
         for b in 0..m {

@@ -2,6 +2,7 @@
 //! [`problem::Snapshot`]; recorders elsewhere turn it into channels.
 
 pub mod coupled;
+mod dense;
 pub mod probe;
 pub mod problem;
 pub mod stability;

@@ -41,9 +41,7 @@ pub(crate) struct InterfaceQuasiNewton {
     alpha: Vec<f64>,
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
+use crate::solver::dense::dot;
 
 impl InterfaceQuasiNewton {
     /// Buffers for `n` interface unknowns (contacts); at most n columns are

@@ -29,6 +29,7 @@
 use super::newmark::NewmarkConstants;
 use super::BridgeSubsystem;
 use crate::model::ShapeSample;
+use crate::solver::dense::{cholesky_in_place, cholesky_solve};
 use crate::solver::problem::Problem;
 use crate::solver::SolverError;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -205,48 +206,6 @@ impl SparseLlt {
     }
 }
 
-/// Dense Cholesky S = L Lᵀ in place (row-major m×m, lower triangle); false if
-/// S is not positive definite.
-fn dense_cholesky(s: &mut [f64], m: usize) -> bool {
-    for j in 0..m {
-        let mut d = s[j * m + j];
-        for k in 0..j {
-            d -= s[j * m + k] * s[j * m + k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let d = d.sqrt();
-        s[j * m + j] = d;
-        for i in j + 1..m {
-            let mut v = s[i * m + j];
-            for k in 0..j {
-                v -= s[i * m + k] * s[j * m + k];
-            }
-            s[i * m + j] = v / d;
-        }
-    }
-    true
-}
-
-/// b ← (L Lᵀ)⁻¹ b with the factor of [`dense_cholesky`].
-fn dense_cholesky_solve(l: &[f64], b: &mut [f64], m: usize) {
-    for i in 0..m {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[i * m + k] * b[k];
-        }
-        b[i] = v / l[i * m + i];
-    }
-    for i in (0..m).rev() {
-        let mut v = b[i];
-        for k in i + 1..m {
-            v -= l[k * m + i] * b[k];
-        }
-        b[i] = v / l[i * m + i];
-    }
-}
-
 /// The rank-r damping of [`FullDamping::KeptModes`] in the Woodbury form.
 struct LowRankDamping {
     /// Damped kept modes (2ξω > 0) and their 2ξω [1/s].
@@ -299,7 +258,7 @@ impl LowRankDamping {
         for (a, &j) in self.modes.iter().enumerate() {
             scratch[a] = dot(&bt[j * n..(j + 1) * n], x);
         }
-        dense_cholesky_solve(&self.s_factor, &mut scratch[..m], m);
+        cholesky_solve(&self.s_factor, &mut scratch[..m], m);
         for a in 0..m {
             axpy(-scratch[a], &self.w[a * n..(a + 1) * n], x);
         }
@@ -450,7 +409,7 @@ fn low_rank_damping(
         }
         s[a * m + a] += 1.0 / (nc.a1 * coef[a]);
     }
-    if !dense_cholesky(&mut s, m) {
+    if !cholesky_in_place(&mut s, m) {
         return Err(SolverError::Singular {
             what: "Woodbury capacitance matrix of the modal damping",
         });

@@ -14,9 +14,7 @@ use crate::model::modal::ModalBasis;
 use crate::model::ShapeSample;
 use crate::solver::problem::Problem;
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
+use crate::solver::dense::dot;
 
 /// Modal bridge: y, ẏ, ÿ of r modes.
 pub struct ModalBridge<'a> {

@@ -16,7 +16,6 @@
 
 use crate::solver::problem::{ContactRef, Problem};
 use crate::solver::SolverError;
-use nalgebra::DMatrix;
 
 /// The constants of the average-acceleration rule for one Δt.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,15 +66,7 @@ fn mat_vec(a: &[f64], x: &[f64], y: &mut [f64]) {
     }
 }
 
-fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
-    let mut out = Vec::with_capacity(m.len());
-    for i in 0..m.nrows() {
-        for j in 0..m.ncols() {
-            out.push(m[(i, j)]);
-        }
-    }
-    out
-}
+use crate::solver::dense::row_major;
 
 /// One vehicle's constant blocks, row-major ndv×ndv.
 struct VehicleBlock {

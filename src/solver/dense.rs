@@ -1,0 +1,72 @@
+//! Small dense kernels shared by the steppers (row-major storage, no
+//! allocation): the vehicle blocks and the m×m contact systems are a few
+//! dofs wide, far below where a BLAS call pays.
+
+use nalgebra::DMatrix;
+
+/// aᵀb, summed left to right.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+/// y += scale · A x for a row-major n×n block A.
+pub(crate) fn mat_vec_add(a: &[f64], x: &[f64], y: &mut [f64], scale: f64) {
+    let n = x.len();
+    for (i, yi) in y.iter_mut().enumerate() {
+        let row = &a[i * n..(i + 1) * n];
+        *yi += scale * dot(row, x);
+    }
+}
+
+/// A nalgebra matrix copied into row-major storage.
+pub(crate) fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(m.len());
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            out.push(m[(i, j)]);
+        }
+    }
+    out
+}
+
+/// Cholesky S = L Lᵀ in place (row-major m×m, lower triangle); false if S is
+/// not positive definite.
+pub(crate) fn cholesky_in_place(s: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let mut d = s[j * m + j];
+        for k in 0..j {
+            d -= s[j * m + k] * s[j * m + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        s[j * m + j] = d;
+        for i in j + 1..m {
+            let mut v = s[i * m + j];
+            for k in 0..j {
+                v -= s[i * m + k] * s[j * m + k];
+            }
+            s[i * m + j] = v / d;
+        }
+    }
+    true
+}
+
+/// b ← (L Lᵀ)⁻¹ b with the factor left by [`cholesky_in_place`].
+pub(crate) fn cholesky_solve(l: &[f64], b: &mut [f64], m: usize) {
+    for i in 0..m {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i * m + k] * b[k];
+        }
+        b[i] = v / l[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut v = b[i];
+        for k in i + 1..m {
+            v -= l[k * m + i] * b[k];
+        }
+        b[i] = v / l[i * m + i];
+    }
+}
