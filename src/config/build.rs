@@ -45,6 +45,40 @@ pub struct Model {
     pub crossing_time: f64,
 }
 
+impl Model {
+    /// Completes a model from its problem and probe: name (config title or
+    /// file stem) and the frequency tables.
+    pub(super) fn new(
+        cfg: &LoadedConfig,
+        problem: Problem,
+        probe: MidspanProbe,
+        crossing_time: f64,
+    ) -> Self {
+        Self {
+            name: cfg.config.name.clone().unwrap_or_else(|| {
+                cfg.path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            }),
+            bridge_frequencies_hz: problem.modal.frequencies_hz(),
+            vehicle_frequencies_hz: problem
+                .traffic
+                .iter()
+                .map(|v| v.vehicle.ground_frequencies_hz())
+                .collect(),
+            vehicle_kinds: problem
+                .traffic
+                .iter()
+                .map(|v| v.vehicle.kind.clone())
+                .collect(),
+            problem,
+            probe,
+            crossing_time,
+        }
+    }
+}
+
 /// A model plus its time stepping: what `vbi run` executes.
 pub struct Scenario {
     /// The model.
@@ -246,28 +280,7 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
         influence: Box::new(move |x, _y| influence.deflection_at(&influence_beam, x)),
         static_loads: problem.static_wheel_loads(),
     };
-    Ok(Model {
-        name: cfg.config.name.clone().unwrap_or_else(|| {
-            cfg.path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        }),
-        bridge_frequencies_hz: problem.modal.frequencies_hz(),
-        vehicle_frequencies_hz: problem
-            .traffic
-            .iter()
-            .map(|v| v.vehicle.ground_frequencies_hz())
-            .collect(),
-        vehicle_kinds: problem
-            .traffic
-            .iter()
-            .map(|v| v.vehicle.kind.clone())
-            .collect(),
-        problem,
-        probe,
-        crossing_time,
-    })
+    Ok(Model::new(cfg, problem, probe, crossing_time))
 }
 
 /// The modal damping 2ξ_jω_j of the kept modes and the damping the full FE

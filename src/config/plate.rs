@@ -127,28 +127,7 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
         influence: Box::new(move |x, y| influence.deflection_at(&plate, x, y)),
         static_loads: problem.static_wheel_loads(),
     };
-    Ok(Model {
-        name: cfg.config.name.clone().unwrap_or_else(|| {
-            cfg.path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        }),
-        bridge_frequencies_hz: problem.modal.frequencies_hz(),
-        vehicle_frequencies_hz: problem
-            .traffic
-            .iter()
-            .map(|v| v.vehicle.ground_frequencies_hz())
-            .collect(),
-        vehicle_kinds: problem
-            .traffic
-            .iter()
-            .map(|v| v.vehicle.kind.clone())
-            .collect(),
-        problem,
-        probe,
-        crossing_time,
-    })
+    Ok(Model::new(cfg, problem, probe, crossing_time))
 }
 
 /// The `car-7dof` keys as [`Car7Dof`]: wheels 1 front-left (+front,
