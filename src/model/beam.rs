@@ -434,20 +434,7 @@ impl StaticInfluence {
 /// Hermite cubic shape functions at ξ = (x − x₁)/h ∈ [0, 1] for the dofs
 /// `(w1, θ1, w2, θ2)`: values N and slopes ∂N/∂x = (1/h) ∂N/∂ξ.
 fn hermite(xi: f64, h: f64) -> ([f64; 4], [f64; 4]) {
-    let xi2 = xi * xi;
-    let xi3 = xi2 * xi;
-    let n = [
-        1.0 - 3.0 * xi2 + 2.0 * xi3,
-        h * (xi - 2.0 * xi2 + xi3),
-        3.0 * xi2 - 2.0 * xi3,
-        h * (xi3 - xi2),
-    ];
-    let dn = [
-        (6.0 * xi2 - 6.0 * xi) / h,
-        1.0 - 4.0 * xi + 3.0 * xi2,
-        (6.0 * xi - 6.0 * xi2) / h,
-        3.0 * xi2 - 2.0 * xi,
-    ];
+    let (n, dn, _) = super::hermite::hermite_1d(xi, h);
     (n, dn)
 }
 

@@ -2,6 +2,7 @@
 //! Nothing here does I/O.
 
 pub mod beam;
+mod hermite;
 pub mod modal;
 pub mod plate;
 pub mod roughness;
