@@ -76,6 +76,7 @@ fn main() -> anyhow::Result<()> {
             output: &output,
             progress: false,
             interrupt: None,
+            rerun: None,
         };
         vbi::run::execute(&scenario, &loaded, &opts)?;
         println!(

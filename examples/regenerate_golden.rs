@@ -20,6 +20,7 @@ fn main() -> anyhow::Result<()> {
             output: &output,
             progress: false,
             interrupt: None,
+            rerun: None,
         };
         let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
         println!(

@@ -33,6 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 progress: false,
                 interrupt: None,
                 scene_rate,
+                rerun: None,
             };
             let started = std::time::Instant::now();
             let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;

@@ -61,6 +61,7 @@ fn main() -> anyhow::Result<()> {
                 progress: false,
                 interrupt: None,
                 scene_rate: vbi::run::DEFAULT_SCENE_RATE,
+                rerun: None,
             };
             let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
             on_steps += outcome.summary.steps + 1;

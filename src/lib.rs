@@ -10,6 +10,7 @@
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`replay`]: reading recordings back and comparing two (`vbi diff`, golden runs).
 //! - [`scene`]: the 3-D view of a snapshot (Foxglove scene messages). No I/O.
+//! - [`viewer`]: Rerun streams (feature `rerun`) fed by runs and replays.
 //! - [`run`]: steps a scenario and records it (channels, scene at its rate).
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
@@ -20,3 +21,4 @@ pub mod replay;
 pub mod run;
 pub mod scene;
 pub mod solver;
+pub mod viewer;

@@ -29,6 +29,7 @@ fn record(dir: &Path, name: &str, config: &str, overrides: &[String]) -> PathBuf
         output: &out,
         progress: false,
         interrupt: None,
+        rerun: None,
     };
     vbi::run::execute(&scenario, &loaded, &opts).expect("run");
     out

@@ -20,6 +20,7 @@ fn a_diverging_run_leaves_a_valid_recording_saying_why() {
         progress: false,
         interrupt: None,
         scene_rate: vbi::run::DEFAULT_SCENE_RATE,
+        rerun: None,
     };
     let err = vbi::run::execute(&sc, &loaded, &opts).expect_err("must diverge");
     let msg = err.to_string();
@@ -51,6 +52,7 @@ fn an_interrupted_run_leaves_a_valid_recording_saying_why() {
         progress: false,
         interrupt: Some(flag),
         scene_rate: vbi::run::DEFAULT_SCENE_RATE,
+        rerun: None,
     };
     let err = vbi::run::execute(&sc, &loaded, &opts).expect_err("must stop");
     assert!(err.to_string().contains("interrupted"), "{err}");

@@ -37,6 +37,7 @@ fn fresh_runs_match_their_golden_recordings() {
             output: &fresh,
             progress: false,
             interrupt: None,
+            rerun: None,
         };
         vbi::run::execute(&scenario, &loaded, &opts).expect("run");
         let report = vbi::replay::diff(&golden, &fresh, &options).expect("diff");

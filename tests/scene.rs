@@ -72,6 +72,7 @@ fn record(config: &str, scene_rate: f64, dir: &Path, name: &str) -> (PathBuf, Sc
         progress: false,
         interrupt: None,
         scene_rate,
+        rerun: None,
     };
     vbi::run::execute(&sc, &loaded, &opts).expect("run");
     (out, sc)

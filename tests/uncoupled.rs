@@ -391,6 +391,7 @@ fn recordings_carry_solver_iterations_for_uncoupled_methods_only() {
             progress: false,
             interrupt: None,
             scene_rate: 0.0,
+            rerun: None,
         };
         let outcome = vbi::run::execute(&s, &loaded, &opts).expect("run");
         let info = vbi::record::inspect(&path).expect("inspect");

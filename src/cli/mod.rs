@@ -4,6 +4,7 @@ mod compare;
 mod diff;
 mod info;
 mod modes;
+mod replay;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +30,8 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Compare two recordings field by field (exit 0 within tolerance, 1 differ, 2 error).
     Diff(diff::DiffArgs),
+    /// Re-log recordings into one Rerun stream or one MCAP, under /runs/<name>, with /diff for two.
+    Replay(replay::ReplayArgs),
 }
 
 /// Runs the chosen subcommand.
@@ -39,5 +42,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Info(args) => info::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Diff(args) => diff::run(args),
+        Command::Replay(args) => replay::run(args),
     }
 }

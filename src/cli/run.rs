@@ -1,5 +1,5 @@
 //! `vbi run CONFIG [-o OUT.mcap] [--set KEY=VALUE]... [--method coupled] [--record-every N]
-//! [--scene-rate HZ]`.
+//! [--scene-rate HZ] [--rerun save:PATH.rrd|spawn|connect[=URL]]`.
 
 use anyhow::Context;
 use clap::Args;
@@ -30,6 +30,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "HZ", default_value_t = vbi::run::DEFAULT_SCENE_RATE,
           value_parser = parse_scene_rate, allow_negative_numbers = true)]
     scene_rate: f64,
+    /// Also stream the run to Rerun: save:PATH.rrd, spawn, or connect[=URL]
+    /// (needs a build with `--features rerun`).
+    #[arg(long, value_name = "TARGET")]
+    rerun: Option<vbi::viewer::RerunTarget>,
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
@@ -69,6 +73,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         progress: !args.quiet && std::io::stderr().is_terminal(),
         interrupt: Some(interrupt),
         scene_rate: args.scene_rate,
+        rerun: None,
     };
     let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
     let s = &outcome.summary;

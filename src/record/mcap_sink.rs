@@ -209,6 +209,70 @@ impl McapSink {
         Ok(ChannelId(self.channels.len() - 1))
     }
 
+    /// Registers `topic` with a schema given in full (name, encoding, data)
+    /// and a message encoding: how a replay re-publishes another
+    /// recording's channel as it was, or a schema built at run time.
+    ///
+    /// # Errors
+    /// [`RecordError::DuplicateTopic`] or [`RecordError::Write`].
+    pub fn add_raw_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema_encoding: &str,
+        schema_data: &[u8],
+        message_encoding: &str,
+    ) -> Result<ChannelId, RecordError> {
+        if self.channels.iter().any(|c| c.topic == topic) {
+            return Err(RecordError::DuplicateTopic {
+                topic: topic.to_owned(),
+            });
+        }
+        let schema_id = self
+            .writer
+            .add_schema(schema_name, schema_encoding, schema_data)
+            .map_err(|source| self.write_error(source))?;
+        let mcap_id = self
+            .writer
+            .add_channel(schema_id, topic, message_encoding, &BTreeMap::new())
+            .map_err(|source| self.write_error(source))?;
+        self.channels.push(ChannelSlot {
+            mcap_id,
+            sequence: 0,
+            topic: topic.to_owned(),
+            schema: schema_name.to_owned(),
+        });
+        Ok(ChannelId(self.channels.len() - 1))
+    }
+
+    /// Writes already-encoded `data` on channel `ch` at `log_time_ns`.
+    ///
+    /// # Errors
+    /// [`RecordError::UnknownChannel`] or [`RecordError::Write`].
+    pub fn write_raw(
+        &mut self,
+        ch: ChannelId,
+        log_time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), RecordError> {
+        let Some(slot) = self.channels.get_mut(ch.0) else {
+            return Err(RecordError::UnknownChannel { channel: ch.0 });
+        };
+        let header = MessageHeader {
+            channel_id: slot.mcap_id,
+            sequence: slot.sequence,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        slot.sequence = slot.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(|source| RecordError::Write {
+                path: self.partial.path.clone(),
+                source,
+            })
+    }
+
     /// Registers a vbi [`Topic`] with its schema (the registry's pairing).
     ///
     /// # Errors

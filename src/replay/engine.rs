@@ -50,8 +50,27 @@ pub struct Series {
     pub points: Vec<(f64, f64, f64)>,
 }
 
-/// Which fields to keep series of: (topic, field, stride).
+/// Which fields to keep series of: (topic, field, stride); `*` as topic or
+/// field captures every one (one series each, in order of appearance, after
+/// the series of the exact entries, which keep their order).
 pub(super) type CaptureSpec = Vec<(String, String, u64)>;
+
+/// Wildcard of a [`CaptureSpec`] entry.
+const ANY: &str = "*";
+
+/// Compares `a` and `b` like [`diff`] and also returns every paired field's
+/// aligned samples (key in report units, a, b): what `vbi replay` plots as
+/// the differences of two runs.
+///
+/// # Errors
+/// As [`diff`].
+pub fn diff_with_series(
+    a: &Path,
+    b: &Path,
+    options: &DiffOptions,
+) -> Result<(DiffReport, Vec<Series>), ReplayError> {
+    compare(a, b, options, &vec![(ANY.to_owned(), ANY.to_owned(), 1)])
+}
 
 /// Compares the recordings `a` and `b` (see the module docs of
 /// [`crate::replay`]).
@@ -86,9 +105,8 @@ struct TopicState {
     /// One-message topics: each side's sample and texts.
     direct: [Option<DirectSample>; 2],
     acc: Vec<FieldAccumulator>,
-    /// Column → capture series index, resolved as columns appear.
-    capture_cols: Vec<Option<usize>>,
-    capture_strides: Vec<u64>,
+    /// Column → (capture series index, stride), resolved as columns appear.
+    capture_cols: Vec<Option<(usize, u64)>>,
     paired: u64,
     /// Messages whose key is undefined (position mode: outside the vehicle's record).
     unkeyed: [u64; 2],
@@ -166,10 +184,6 @@ pub(super) fn compare(
         let coarse = usize::from(sb.count < sa.count);
         routes[0].insert(sa.channel, states.len());
         routes[1].insert(sb.channel, states.len());
-        let capture_strides = capture
-            .iter()
-            .map(|(t, _, stride)| if *t == topic { *stride } else { 0 })
-            .collect();
         states.push(TopicState {
             schemas: [
                 sa.descriptor.full_name().to_owned(),
@@ -185,7 +199,6 @@ pub(super) fn compare(
             direct: [None, None],
             acc: Vec::new(),
             capture_cols: Vec::new(),
-            capture_strides,
             paired: 0,
             unkeyed: [0, 0],
             topic,
@@ -219,6 +232,7 @@ pub(super) fn compare(
     ];
     let mut series: Vec<Series> = capture
         .iter()
+        .filter(|(topic, field, _)| topic != ANY && field != ANY)
         .map(|(topic, field, _)| Series {
             topic: topic.clone(),
             field: field.clone(),
@@ -359,7 +373,7 @@ impl TopicState {
         key: Option<f64>,
         row: Vec<Option<f64>>,
         capture: &CaptureSpec,
-        series: &mut [Series],
+        series: &mut Vec<Series>,
         to_report: &impl Fn(f64) -> f64,
     ) {
         let n = self.table.len();
@@ -369,10 +383,26 @@ impl TopicState {
         if self.capture_cols.len() < n {
             for id in self.capture_cols.len()..n {
                 let name = self.table.name(id).unwrap_or_default();
-                let found = capture
-                    .iter()
-                    .position(|(t, f, _)| *t == self.topic && f == name);
-                self.capture_cols.push(found);
+                let found = capture.iter().enumerate().find(|(_, (t, f, _))| {
+                    (*t == self.topic || t == ANY) && (f == name || f == ANY)
+                });
+                let slot = found.map(|(k, (t, f, stride))| {
+                    let index = if t == ANY || f == ANY {
+                        series.push(Series {
+                            topic: self.topic.clone(),
+                            field: name.to_owned(),
+                            points: Vec::new(),
+                        });
+                        series.len() - 1
+                    } else {
+                        capture[..k]
+                            .iter()
+                            .filter(|(t, f, _)| t != ANY && f != ANY)
+                            .count()
+                    };
+                    (index, (*stride).max(1))
+                });
+                self.capture_cols.push(slot);
             }
         }
         if self.aligner.is_none() {
@@ -409,20 +439,14 @@ impl TopicState {
         let Some(aligner) = self.aligner.as_mut() else {
             return;
         };
-        let (acc, cols, strides, paired) = (
-            &mut self.acc,
-            &self.capture_cols,
-            &self.capture_strides,
-            &mut self.paired,
-        );
+        let (acc, cols, paired) = (&mut self.acc, &self.capture_cols, &mut self.paired);
         aligner.push(side, Sample { key, values: row }, &mut |key, a, b| {
             let at = to_report(key);
             let n = a.len().max(b.len());
             for (id, field) in acc.iter_mut().enumerate().take(n) {
                 let (va, vb) = (a.get(id).copied().flatten(), b.get(id).copied().flatten());
                 field.pair(at, va, vb);
-                if let (Some(Some(s)), Some(va), Some(vb)) = (cols.get(id), va, vb) {
-                    let stride = strides.get(*s).copied().unwrap_or(0).max(1);
+                if let (Some(Some((s, stride))), Some(va), Some(vb)) = (cols.get(id), va, vb) {
                     if *paired % stride == 0 {
                         series[*s].points.push((at, va, vb));
                     }

@@ -109,6 +109,20 @@ pub enum ReplayError {
         /// plotters' or the operating system's error.
         reason: String,
     },
+    /// The replay inputs are unusable (names, count).
+    #[error("replay: {reason}")]
+    Inputs {
+        /// What is wrong with the inputs and how to fix it.
+        reason: String,
+    },
+    /// The replay's output could not be written.
+    #[error("cannot write {}: {reason}", path.display())]
+    Output {
+        /// The output path.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// The golden-recording manifest is unreadable or invalid.
     #[error("golden manifest {}: {reason}", path.display())]
     Manifest {

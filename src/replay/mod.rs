@@ -30,6 +30,7 @@
 //! - [`metadata`]: metadata and configuration differences.
 //! - [`report`]: [`DiffReport`], table and JSON; [`plot`](mod@plot): SVG.
 //! - [`golden`]: the manifest of the golden regression recordings.
+//! - [`relog`]: `vbi replay` — recordings re-published under `/runs/<name>`, with `/diff/…`.
 //!
 //! Not for: writing recordings ([`crate::record`]) or running scenarios.
 
@@ -42,11 +43,12 @@ pub mod metadata;
 pub mod metrics;
 pub mod plot;
 pub mod reader;
+pub mod relog;
 pub mod report;
 pub mod tolerance;
 
 pub use align::{AlignStats, Aligner, Alignment, PositionClock, Sample};
-pub use engine::{diff, DiffOptions, Series};
+pub use engine::{diff, diff_with_series, DiffOptions, Series};
 pub use error::ReplayError;
 pub use flatten::{FieldTable, Flattener};
 pub use metrics::{FieldAccumulator, FieldFigures, Peak};

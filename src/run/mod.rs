@@ -5,6 +5,7 @@
 //! summary says why.
 
 pub mod compare;
+mod live;
 mod recorder;
 
 use crate::config::schema::Method;
@@ -16,6 +17,8 @@ use crate::solver::coupled::CoupledStepper;
 use crate::solver::probe::PeakTracker;
 use crate::solver::uncoupled::UncoupledStepper;
 use crate::solver::{SolverError, Stepper};
+use crate::viewer::RerunTarget;
+use live::Live;
 use recorder::Recorder;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,6 +50,19 @@ pub enum RunError {
     /// The 3-D scene could not be built (nothing was written).
     #[error("3-D scene: {0}")]
     Scene(#[from] SceneError),
+    /// A Rerun stream was asked of a build without the `rerun` feature.
+    #[error(
+        "--rerun {target}: this vbi was built without Rerun support; \
+         rebuild with `cargo build --release --features rerun`"
+    )]
+    RerunUnavailable {
+        /// The requested target.
+        target: String,
+    },
+    /// The Rerun stream failed (the MCAP recording is still complete).
+    #[cfg(feature = "rerun")]
+    #[error(transparent)]
+    Rerun(#[from] crate::viewer::rerun::RerunError),
     /// Interrupted from outside (Ctrl-C); the recording is valid and says so.
     #[error("interrupted at t = {time:.6} s; the partial run is recorded in {}", path.display())]
     Interrupted {
@@ -68,6 +84,23 @@ pub struct RunOptions<'a> {
     /// Frames per second of simulated time of the 3-D scene (`/scene`,
     /// `/tf`) \[Hz\]; 0 disables it. [`DEFAULT_SCENE_RATE`] is the CLI's default.
     pub scene_rate: f64,
+    /// Also stream the run to Rerun (feature `rerun`): every recorded step's
+    /// series, and the 3-D scene at the scene rate.
+    pub rerun: Option<RerunTarget>,
+}
+
+impl<'a> RunOptions<'a> {
+    /// Options recording to `output` with the default scene rate, no
+    /// progress bar, no interrupt and no Rerun stream.
+    pub fn new(output: &'a Path) -> Self {
+        Self {
+            output,
+            progress: false,
+            interrupt: None,
+            scene_rate: DEFAULT_SCENE_RATE,
+            rerun: None,
+        }
+    }
 }
 
 /// Default scene rate \[Hz of simulated time\]: smooth playback at real
@@ -124,6 +157,7 @@ pub fn execute(
         Err(recorder::SetupError::Scene(e)) => return Err(e.into()),
     };
     recorder.write_header(&mut sink, scenario, loaded)?;
+    let mut live = Live::open(opts.rerun.as_ref(), scenario, loaded)?;
 
     let mut stepper = match stepper_for(scenario) {
         Ok(s) => s,
@@ -136,6 +170,7 @@ pub fn execute(
                 0,
                 e,
                 opts,
+                live,
             )
         }
     };
@@ -149,7 +184,7 @@ pub fn execute(
     let mut next_scene = recorder.next_scene_step();
     for k in 0..=scenario.steps {
         if let Err(e) = stepper.advance() {
-            return fail(sink, &mut recorder, scenario, peaks, k, e, opts);
+            return fail(sink, &mut recorder, scenario, peaks, k, e, opts, live);
         }
         let snap = stepper.snapshot();
         let (w, w_dot, w_ddot) = probe.dynamic(snap);
@@ -164,7 +199,7 @@ pub fn execute(
                     step: k,
                     time: snap.time,
                 };
-                return fail(sink, &mut recorder, scenario, peaks, k, e, opts);
+                return fail(sink, &mut recorder, scenario, peaks, k, e, opts, live);
             }
             if let Some(flag) = &opts.interrupt {
                 if flag.load(Ordering::Relaxed) {
@@ -179,6 +214,7 @@ pub fn execute(
                     );
                     recorder.write_summary(&mut sink, &summary, time)?;
                     sink.finish()?;
+                    live.finish(&summary)?;
                     return Err(RunError::Interrupted {
                         time,
                         path: opts.output.to_path_buf(),
@@ -194,9 +230,15 @@ pub fn execute(
             if let Some(stats) = stepper.iteration_stats() {
                 recorder.write_iterations(&mut sink, snap.time, stats)?;
             }
+            if live.is_on() {
+                live.step(scenario, snap, k, (w, w_dot, w_ddot, w_static))?;
+            }
         }
         if scene {
             next_scene = recorder.write_scene(&mut sink, snap, k)?;
+            if live.is_on() {
+                live.scene(recorder.scene(), snap.time, k)?;
+            }
         }
     }
     let wall_time = started.elapsed();
@@ -213,9 +255,11 @@ pub fn execute(
     );
     recorder.write_summary(&mut sink, &summary, scenario.steps as f64 * scenario.dt)?;
     sink.finish()?;
+    live.finish(&summary)?;
     Ok(RunOutcome { summary, wall_time })
 }
 
+#[allow(clippy::too_many_arguments)]
 fn fail(
     mut sink: McapSink,
     recorder: &mut Recorder,
@@ -224,6 +268,7 @@ fn fail(
     step: u64,
     source: SolverError,
     opts: &RunOptions,
+    live: Live,
 ) -> Result<RunOutcome, RunError> {
     let summary = recorder::summary(
         scenario,
@@ -235,6 +280,7 @@ fn fail(
     );
     recorder.write_summary(&mut sink, &summary, step as f64 * scenario.dt)?;
     sink.finish()?;
+    live.finish(&summary)?;
     Err(RunError::Solver {
         source,
         path: opts.output.to_path_buf(),

@@ -193,6 +193,11 @@ impl Recorder {
         }
     }
 
+    /// The scene as last drawn (`None` without a scene).
+    pub fn scene(&self) -> Option<&Scene> {
+        self.scene.as_ref().map(|s| &s.scene)
+    }
+
     /// Draws the scene of `snap` and writes it on `/scene`, and each
     /// vehicle's frame on `/tf`, all stamped with the snapshot's time.
     /// Returns the step of the next frame, always after `step` (the index of `snap`).

@@ -1,0 +1,97 @@
+//! `vbi replay A.mcap [B.mcap …] [--name NAME]… (--rerun TARGET | --mcap OUT.mcap)
+//! [--align time|position]`.
+//!
+//! A thin layer over [`vbi::replay::relog`] (MCAP output) and
+//! `vbi::viewer::rerun::replay` (Rerun output, feature `rerun`).
+
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use vbi::replay::relog::{replay_to_mcap, run_inputs};
+use vbi::replay::{Alignment, DiffOptions};
+use vbi::viewer::RerunTarget;
+
+#[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("output").required(true).args(["rerun", "mcap"]))]
+pub struct ReplayArgs {
+    /// Recordings to replay (with two, their differences are added under /diff).
+    #[arg(required = true, value_name = "RECORDING.mcap")]
+    inputs: Vec<PathBuf>,
+    /// Name of each run under /runs/ (default: the file stems); one per recording, in order.
+    #[arg(long = "name", value_name = "NAME")]
+    names: Vec<String>,
+    /// Replay into Rerun: save:PATH.rrd, spawn, or connect[=URL] (needs `--features rerun`).
+    #[arg(long, value_name = "TARGET")]
+    rerun: Option<RerunTarget>,
+    /// Replay into one MCAP file (opens in Foxglove).
+    #[arg(long, value_name = "OUT.mcap")]
+    mcap: Option<PathBuf>,
+    /// How the differences of two runs are aligned (as `vbi diff --align`).
+    #[arg(long, value_enum, default_value_t = AlignArg::Time)]
+    align: AlignArg,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum AlignArg {
+    /// By MCAP log time (simulated time).
+    Time,
+    /// By the position of vehicle 0 (Rerun output only).
+    Position,
+}
+
+pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
+    let inputs = run_inputs(&args.inputs, &args.names)?;
+    let options = DiffOptions {
+        align: match args.align {
+            AlignArg::Time => Alignment::Time,
+            AlignArg::Position => Alignment::Position,
+        },
+        ..DiffOptions::default()
+    };
+    if let Some(out) = &args.mcap {
+        let summary = replay_to_mcap(&inputs, &options, out)?;
+        for (name, n) in &summary.messages {
+            eprintln!("/runs/{name}: {n} messages");
+        }
+        for (topic, n) in &summary.diff_topics {
+            eprintln!("{topic}: {n} aligned samples");
+        }
+        eprintln!("replay written to {}", out.display());
+    }
+    if let Some(target) = &args.rerun {
+        replay_rerun(&inputs, &options, target)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(feature = "rerun")]
+fn replay_rerun(
+    inputs: &[vbi::replay::relog::RunInput],
+    options: &DiffOptions,
+    target: &RerunTarget,
+) -> anyhow::Result<()> {
+    let s = vbi::viewer::rerun::replay::replay_to_rerun(inputs, options, target)?;
+    for (name, n) in &s.series {
+        eprintln!(
+            "runs/{name}: {n} series, {} scene frames",
+            s.scene_frames.get(name).copied().unwrap_or(0)
+        );
+    }
+    if s.diff_series > 0 {
+        eprintln!("diff: {} series", s.diff_series);
+    }
+    eprintln!("replayed to Rerun ({target})");
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn replay_rerun(
+    _inputs: &[vbi::replay::relog::RunInput],
+    _options: &DiffOptions,
+    target: &RerunTarget,
+) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "--rerun {target}: this vbi was built without Rerun support; \
+         rebuild with `cargo build --release --features rerun` (or use --mcap OUT.mcap)"
+    )
+}

@@ -1,0 +1,395 @@
+//! `vbi replay`: several recordings re-published as one, each under
+//! `/runs/<name>/…`, and — with two inputs — the differences of every paired
+//! numeric field on `/diff/<topic>` (aligned exactly as [`super::diff`]
+//! aligns). This module holds what both outputs share (the inputs and their
+//! names, the aligned differences) and the MCAP output; the Rerun output is
+//! [`crate::viewer::rerun::replay`].
+//!
+//! In the MCAP output each input channel keeps its schema and message bytes;
+//! each `/diff/<topic>` channel carries a message type built for it,
+//! `vbi.diff.<Topic>`, with one `double` field per paired field path
+//! (`wheels[1].force` → `wheels_1_force`) holding a − b, so Foxglove plots
+//! `/diff/vehicles/0/contacts.wheels_1_force` beside the runs' own series.
+
+use super::engine::{diff_with_series, DiffOptions, Series};
+use super::error::ReplayError;
+use super::reader::Recording;
+use super::report::DiffReport;
+use super::Alignment;
+use crate::record::{McapSink, Topic};
+use prost::Message;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// One recording to replay and the name its topics go under.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RunInput {
+    /// Name under `/runs/`: the file stem unless given.
+    pub name: String,
+    /// The MCAP file.
+    pub path: PathBuf,
+}
+
+/// Pairs `paths` with `names` (empty: the file stems), refusing what would
+/// mix two runs up.
+///
+/// # Errors
+/// [`ReplayError::Inputs`]: no input, a name count that does not match, a
+/// name that is not a plain path segment, or two runs of one name.
+pub fn run_inputs(paths: &[PathBuf], names: &[String]) -> Result<Vec<RunInput>, ReplayError> {
+    let fail = |reason: String| Err(ReplayError::Inputs { reason });
+    if paths.is_empty() {
+        return fail("give at least one recording (.mcap)".into());
+    }
+    if !names.is_empty() && names.len() != paths.len() {
+        return fail(format!(
+            "{} --name for {} recordings: give one name per recording, in order, or none",
+            names.len(),
+            paths.len()
+        ));
+    }
+    let mut out: Vec<RunInput> = Vec::with_capacity(paths.len());
+    for (k, path) in paths.iter().enumerate() {
+        let name = match names.get(k) {
+            Some(n) => n.clone(),
+            None => path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        };
+        let plain = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+        if !plain {
+            return fail(format!(
+                "run name {name:?} (of {}): use letters, digits, '_', '-' or '.' (--name NAME)",
+                path.display()
+            ));
+        }
+        if let Some(other) = out.iter().find(|r| r.name == name) {
+            return fail(format!(
+                "{} and {} would both replay as /runs/{name}: name them with --name A --name B",
+                other.path.display(),
+                path.display()
+            ));
+        }
+        out.push(RunInput {
+            name,
+            path: path.clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// The differences of two runs: the diff report and, per topic, the paired
+/// fields' aligned samples.
+pub struct Differences {
+    /// As `vbi diff` reports it.
+    pub report: DiffReport,
+    /// Per topic: field paths and rows (key in report units — s or m — and
+    /// a − b per field, NaN where a field is not paired at that key).
+    pub topics: BTreeMap<String, TopicDifferences>,
+}
+
+/// The aligned differences of one topic.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TopicDifferences {
+    /// Field paths, e.g. `wheels[1].force`.
+    pub fields: Vec<String>,
+    /// (key, a − b per field).
+    pub rows: Vec<(f64, Vec<f64>)>,
+}
+
+/// Aligns the runs `a` and `b` field by field (see [`super::diff`]); the
+/// Foxglove scene (`/scene`, `/tf`) is left out.
+///
+/// # Errors
+/// As [`super::diff`].
+pub fn differences(
+    a: &Path,
+    b: &Path,
+    options: &DiffOptions,
+) -> Result<Differences, ReplayError> {
+    let (report, mut series) = diff_with_series(a, b, options)?;
+    // The scene's geometry is a drawing of the data, not data: not differenced.
+    let drawing = [Topic::Scene.name(), Topic::Tf.name()];
+    series.retain(|s| !drawing.contains(&s.topic));
+    Ok(Differences {
+        report,
+        topics: group_by_topic(series),
+    })
+}
+
+fn group_by_topic(series: Vec<Series>) -> BTreeMap<String, TopicDifferences> {
+    let mut by_topic: BTreeMap<String, Vec<Series>> = BTreeMap::new();
+    for s in series {
+        by_topic.entry(s.topic.clone()).or_default().push(s);
+    }
+    by_topic
+        .into_iter()
+        .map(|(topic, fields)| {
+            // Rows keyed by the exact key bits: every field of a topic is
+            // paired at the same keys (one emit per aligned pair).
+            let mut rows: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+            let n = fields.len();
+            for (k, s) in fields.iter().enumerate() {
+                for &(key, a, b) in &s.points {
+                    rows.entry(key.to_bits() ^ (1 << 63))
+                        .or_insert_with(|| vec![f64::NAN; n])[k] = a - b;
+                }
+            }
+            let mut rows: Vec<(f64, Vec<f64>)> = rows
+                .into_iter()
+                .map(|(bits, v)| (f64::from_bits(bits ^ (1 << 63)), v))
+                .collect();
+            rows.sort_by(|x, y| x.0.total_cmp(&y.0));
+            (
+                topic,
+                TopicDifferences {
+                    fields: fields.into_iter().map(|s| s.field).collect(),
+                    rows,
+                },
+            )
+        })
+        .collect()
+}
+
+/// What a replay wrote.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReplaySummary {
+    /// Messages re-published per run name.
+    pub messages: BTreeMap<String, u64>,
+    /// `/diff/…` topics written, and their rows.
+    pub diff_topics: BTreeMap<String, usize>,
+}
+
+/// Topic of a run's channel in the replay, e.g. `/runs/a/bridge/midspan`.
+pub fn run_topic(name: &str, topic: &str) -> String {
+    format!("/runs/{name}/{}", topic.trim_start_matches('/'))
+}
+
+/// Topic of a topic's differences, e.g. `/diff/bridge/midspan`.
+pub fn diff_topic(topic: &str) -> String {
+    format!("/diff/{}", topic.trim_start_matches('/'))
+}
+
+/// Field name in a `vbi.diff.*` message for a field path: `wheels[1].force`
+/// → `wheels_1_force` (a protobuf identifier).
+pub fn diff_field_name(path: &str) -> String {
+    let mut out = String::new();
+    for c in path.chars() {
+        match c {
+            c if c.is_ascii_alphanumeric() => out.push(c),
+            ']' => {}
+            _ => {
+                if !out.ends_with('_') {
+                    out.push('_');
+                }
+            }
+        }
+    }
+    let out = out.trim_end_matches('_').to_owned();
+    if out.starts_with(|c: char| c.is_ascii_digit()) || out.is_empty() {
+        format!("f_{out}")
+    } else {
+        out
+    }
+}
+
+/// The `vbi.diff.<Topic>` message type of one topic's differences, as a
+/// binary `FileDescriptorSet` (the MCAP schema data), and its full name.
+pub fn diff_schema(topic: &str, fields: &[String]) -> (String, Vec<u8>) {
+    use prost_types::field_descriptor_proto::{Label, Type};
+    use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
+    let mut name: String = topic
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            let mut c = s.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect();
+    if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
+        name = format!("Topic{name}");
+    }
+    let mut used: BTreeMap<String, usize> = BTreeMap::new();
+    let field = fields
+        .iter()
+        .enumerate()
+        .map(|(k, path)| {
+            let base = diff_field_name(path);
+            let n = used.entry(base.clone()).or_insert(0);
+            *n += 1;
+            let unique = if *n == 1 { base } else { format!("{base}_{n}") };
+            FieldDescriptorProto {
+                name: Some(unique),
+                number: Some(k as i32 + 1),
+                label: Some(Label::Optional as i32),
+                r#type: Some(Type::Double as i32),
+                ..Default::default()
+            }
+        })
+        .collect();
+    let set = FileDescriptorSet {
+        file: vec![FileDescriptorProto {
+            name: Some(format!("vbi/diff/{name}.proto")),
+            package: Some("vbi.diff".into()),
+            message_type: vec![DescriptorProto {
+                name: Some(name.clone()),
+                field,
+                ..Default::default()
+            }],
+            syntax: Some("proto3".into()),
+            ..Default::default()
+        }],
+    };
+    (format!("vbi.diff.{name}"), set.encode_to_vec())
+}
+
+/// Encodes one row of differences as a `vbi.diff.*` message (field k + 1 =
+/// `values[k]`; NaN where unpaired).
+pub fn encode_diff_row(values: &[f64], buf: &mut Vec<u8>) {
+    buf.clear();
+    for (k, v) in values.iter().enumerate() {
+        // proto3: a zero is the default and is not written (so decoders
+        // re-encode the same bytes).
+        if *v != 0.0 {
+            prost::encoding::double::encode(k as u32 + 1, v, buf);
+        }
+    }
+}
+
+/// Re-publishes `inputs` into one MCAP at `out`, with `/diff/…` when there
+/// are two (time alignment only: MCAP log times are times).
+///
+/// # Errors
+/// [`ReplayError`] of an input, [`ReplayError::Inputs`] for position
+/// alignment, [`ReplayError::Output`] if `out` cannot be written (no partial
+/// file is left).
+pub fn replay_to_mcap(
+    inputs: &[RunInput],
+    options: &DiffOptions,
+    out: &Path,
+) -> Result<ReplaySummary, ReplayError> {
+    if options.align == Alignment::Position {
+        return Err(ReplayError::Inputs {
+            reason: "--align position cannot be replayed into an MCAP (its log times are \
+                     times): use --rerun, or align by time"
+                .into(),
+        });
+    }
+    if inputs.iter().any(|i| same_file(&i.path, out)) {
+        return Err(ReplayError::Inputs {
+            reason: format!("the output {} is one of the inputs", out.display()),
+        });
+    }
+    let out_err = |e: crate::record::RecordError| ReplayError::Output {
+        path: out.to_path_buf(),
+        reason: e.to_string(),
+    };
+    // Differences first: a failing input then leaves no output at all.
+    let diffs = match inputs {
+        [a, b] => Some(differences(&a.path, &b.path, options)?),
+        _ => None,
+    };
+    let recordings: Vec<Recording> = inputs
+        .iter()
+        .map(|i| Recording::open(&i.path))
+        .collect::<Result<_, _>>()?;
+    let mut sink = McapSink::create(out).map_err(out_err)?;
+    let mut summary = ReplaySummary::default();
+    for (input, rec) in inputs.iter().zip(&recordings) {
+        let mut routes = BTreeMap::new();
+        for ch in rec.channels().values() {
+            let (name, encoding, data) = match rec.schema(ch.schema_id) {
+                Some(s) => (s.name.as_str(), s.encoding.as_str(), s.data.as_slice()),
+                None => ("", "", &[][..]),
+            };
+            let id = sink
+                .add_raw_channel(
+                    &run_topic(&input.name, &ch.topic),
+                    name,
+                    encoding,
+                    data,
+                    &ch.message_encoding,
+                )
+                .map_err(out_err)?;
+            routes.insert(ch.id, id);
+        }
+        for (key, entries) in rec.metadata() {
+            let entries: BTreeMap<String, String> = entries.clone();
+            sink.write_metadata(&format!("runs/{}/{key}", input.name), &entries)
+                .map_err(out_err)?;
+        }
+        let mut stream = rec.messages(None)?;
+        let mut count = 0;
+        while let Some(m) = stream.next_message()? {
+            if let Some(id) = routes.get(&m.channel) {
+                sink.write_raw(*id, m.log_time, m.data).map_err(out_err)?;
+                count += 1;
+            }
+        }
+        summary.messages.insert(input.name.clone(), count);
+    }
+    if let Some(d) = &diffs {
+        let mut buf = Vec::new();
+        for (topic, t) in &d.topics {
+            if t.rows.is_empty() {
+                continue;
+            }
+            let (schema_name, schema) = diff_schema(topic, &t.fields);
+            let id = sink
+                .add_raw_channel(&diff_topic(topic), &schema_name, "protobuf", &schema, "protobuf")
+                .map_err(out_err)?;
+            for (key, values) in &t.rows {
+                encode_diff_row(values, &mut buf);
+                let ns = (key * 1e9).round().max(0.0) as u64;
+                sink.write_raw(id, ns, &buf).map_err(out_err)?;
+            }
+            summary.diff_topics.insert(diff_topic(topic), t.rows.len());
+        }
+    }
+    sink.finish().map_err(out_err)?;
+    Ok(summary)
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_default_to_stems_and_clash_is_refused() {
+        let p = |s: &str| PathBuf::from(s);
+        let got = run_inputs(&[p("a/coupled.mcap"), p("b/full.mcap")], &[]).unwrap();
+        assert_eq!(got[0].name, "coupled");
+        assert_eq!(got[1].name, "full");
+        assert!(run_inputs(&[p("a/x.mcap"), p("b/x.mcap")], &[]).is_err());
+        assert!(run_inputs(&[p("x.mcap")], &["bad name".into()]).is_err());
+        assert!(run_inputs(&[p("x.mcap")], &["a".into(), "b".into()]).is_err());
+        assert!(run_inputs(&[], &[]).is_err());
+    }
+
+    #[test]
+    fn diff_schema_decodes_with_its_field_names() {
+        let fields = vec!["wheels[1].force".to_string(), "q[3]".into(), "displacement".into()];
+        let (name, set) = diff_schema("/vehicles/0/contacts", &fields);
+        assert_eq!(name, "vbi.diff.Vehicles0Contacts");
+        let pool = prost_reflect::DescriptorPool::decode(set.as_slice()).unwrap();
+        let desc = pool.get_message_by_name(&name).unwrap();
+        let mut buf = Vec::new();
+        encode_diff_row(&[1.5, -2.0, 0.25], &mut buf);
+        let msg = prost_reflect::DynamicMessage::decode(desc, buf.as_slice()).unwrap();
+        let get = |f: &str| msg.get_field_by_name(f).unwrap().as_f64().unwrap();
+        assert_eq!((get("wheels_1_force"), get("q_3"), get("displacement")), (1.5, -2.0, 0.25));
+    }
+}
