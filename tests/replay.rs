@@ -46,7 +46,10 @@ fn replay_into_mcap_carries_both_runs_and_their_aligned_differences() {
             assert_eq!(replayed.get(&t), Some(&n), "{t}");
         }
     }
-    assert!(!replayed.contains_key("/diff/scene"), "the drawing is not differenced");
+    assert!(
+        !replayed.contains_key("/diff/scene"),
+        "the drawing is not differenced"
+    );
     assert_eq!(summary.diff_topics["/diff/bridge/midspan"], 1796);
 
     // /diff/bridge/midspan.displacement = a − b: its max |·| is the diff report's.
@@ -73,7 +76,11 @@ fn replay_into_mcap_carries_both_runs_and_their_aligned_differences() {
     let mut n = 0;
     while let Some(m) = stream.next_message().unwrap() {
         let msg = DynamicMessage::decode(desc.clone(), m.data).unwrap();
-        let d = msg.get_field_by_name("displacement").unwrap().as_f64().unwrap();
+        let d = msg
+            .get_field_by_name("displacement")
+            .unwrap()
+            .as_f64()
+            .unwrap();
         max = max.max(d.abs());
         n += 1;
     }

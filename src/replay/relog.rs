@@ -106,11 +106,7 @@ pub struct TopicDifferences {
 ///
 /// # Errors
 /// As [`super::diff`].
-pub fn differences(
-    a: &Path,
-    b: &Path,
-    options: &DiffOptions,
-) -> Result<Differences, ReplayError> {
+pub fn differences(a: &Path, b: &Path, options: &DiffOptions) -> Result<Differences, ReplayError> {
     let (report, mut series) = diff_with_series(a, b, options)?;
     // The scene's geometry is a drawing of the data, not data: not differenced.
     let drawing = [Topic::Scene.name(), Topic::Tf.name()];
@@ -201,7 +197,9 @@ pub fn diff_field_name(path: &str) -> String {
 /// binary `FileDescriptorSet` (the MCAP schema data), and its full name.
 pub fn diff_schema(topic: &str, fields: &[String]) -> (String, Vec<u8>) {
     use prost_types::field_descriptor_proto::{Label, Type};
-    use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
+    use prost_types::{
+        DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet,
+    };
     let mut name: String = topic
         .split(|c: char| !c.is_ascii_alphanumeric())
         .filter(|s| !s.is_empty())
@@ -342,7 +340,13 @@ pub fn replay_to_mcap(
             }
             let (schema_name, schema) = diff_schema(topic, &t.fields);
             let id = sink
-                .add_raw_channel(&diff_topic(topic), &schema_name, "protobuf", &schema, "protobuf")
+                .add_raw_channel(
+                    &diff_topic(topic),
+                    &schema_name,
+                    "protobuf",
+                    &schema,
+                    "protobuf",
+                )
                 .map_err(out_err)?;
             for (key, values) in &t.rows {
                 encode_diff_row(values, &mut buf);
@@ -381,7 +385,11 @@ mod tests {
 
     #[test]
     fn diff_schema_decodes_with_its_field_names() {
-        let fields = vec!["wheels[1].force".to_string(), "q[3]".into(), "displacement".into()];
+        let fields = vec![
+            "wheels[1].force".to_string(),
+            "q[3]".into(),
+            "displacement".into(),
+        ];
         let (name, set) = diff_schema("/vehicles/0/contacts", &fields);
         assert_eq!(name, "vbi.diff.Vehicles0Contacts");
         let pool = prost_reflect::DescriptorPool::decode(set.as_slice()).unwrap();
@@ -390,6 +398,9 @@ mod tests {
         encode_diff_row(&[1.5, -2.0, 0.25], &mut buf);
         let msg = prost_reflect::DynamicMessage::decode(desc, buf.as_slice()).unwrap();
         let get = |f: &str| msg.get_field_by_name(f).unwrap().as_f64().unwrap();
-        assert_eq!((get("wheels_1_force"), get("q_3"), get("displacement")), (1.5, -2.0, 0.25));
+        assert_eq!(
+            (get("wheels_1_force"), get("q_3"), get("displacement")),
+            (1.5, -2.0, 0.25)
+        );
     }
 }

@@ -1,5 +1,5 @@
 //! The 3-D scene of a run, for Foxglove's 3-D panel: the deck drawn from the
-//! modal state, the vehicles as boxes moving with their bounce and pitch,
+//! modal state, the vehicles as boxes moving with their bounce, pitch and roll,
 //! their wheels, and the contact forces as arrows, as one
 //! `foxglove.SceneUpdate` per frame plus one `foxglove.FrameTransform` per
 //! vehicle. A [`Scene`] is built once from the problem (it allocates every
@@ -8,7 +8,7 @@
 //!
 //! Frame `bridge` ([`BRIDGE_FRAME`]): x along the bridge from its left
 //! support, y across, z up \[m\]. Horizontal positions are true; vertical
-//! motion (deck deflection, vehicle bounce and pitch) is drawn × N, the
+//! motion (deck deflection, vehicle bounce, pitch and roll) is drawn × N, the
 //! deformation scale, stated in the scene as the text "deformation ×N" and as
 //! the deck entity's metadata [`DEFORMATION_SCALE_KEY`]. The deck at x is
 //! drawn at z = N w(x) = N ψ(x)ᵀ q (FORMULATION.md eq. 12); the probe point

@@ -1,10 +1,11 @@
 //! A vehicle drawn from its state: a box for the body, moving along x with
-//! the vehicle and in bounce and pitch about its rest pose, a wheel on the
+//! the vehicle and in bounce, pitch and roll about its rest pose, a wheel on the
 //! drawn road under each contact, and an arrow per contact force.
 //!
 //! Which dofs are the body's is read from the dof names the presets give:
 //! `bounce` (rigid bar, truck, half car) or `body` (quarter car) for the
-//! vertical translation \[m\], `pitch` [rad, nose up] for the rotation. A
+//! vertical translation \[m\], `pitch` [rad, nose up] and `roll` [rad, left
+//! side up] (the 7-dof car) for the rotations. A
 //! vehicle without them (a moving force, a custom model) rides at the mean
 //! drawn deck height under its contacts, level.
 
@@ -29,9 +30,12 @@ pub(super) struct VehicleGlyph {
     bounce: Option<usize>,
     /// Local index of the body's pitch dof, if any.
     pitch: Option<usize>,
-    /// Bounce and pitch at static equilibrium on flat rigid ground \[m, rad\]:
-    /// the drawn motion is measured from them (the static sag is not drawn).
-    rest: (f64, f64),
+    /// Local index of the body's roll dof, if any.
+    roll: Option<usize>,
+    /// Bounce, pitch and roll at static equilibrium on flat rigid ground
+    /// \[m, rad, rad\]: the drawn motion is measured from them (the static
+    /// sag is not drawn).
+    rest: (f64, f64, f64),
     /// Position x \[m\] at t = 0 and signed speed [m/s].
     start: f64,
     velocity: f64,
@@ -59,6 +63,7 @@ impl VehicleGlyph {
         let find = |names: &[&str]| v.dof_names.iter().position(|n| names.contains(&n.as_str()));
         let bounce = find(&["bounce", "body"]);
         let pitch = find(&["pitch"]);
+        let roll = find(&["roll"]);
         let z0 = v.static_equilibrium(&vec![0.0; v.contacts.len()]);
         let at = |i: Option<usize>| i.and_then(|i| z0.get(i).copied()).unwrap_or(0.0);
         let size = box_size(run, deck_length, lane_width);
@@ -69,7 +74,8 @@ impl VehicleGlyph {
             contacts,
             bounce,
             pitch,
-            rest: (at(bounce), at(pitch)),
+            roll,
+            rest: (at(bounce), at(pitch), at(roll)),
             start: run.start,
             velocity: run.velocity,
             direction: run.direction(),
@@ -100,13 +106,20 @@ impl VehicleGlyph {
             .and_then(|p| z.get(p))
             .map_or(0.0, |th| th - self.rest.1);
         let angle = -self.direction * scale * pitch;
+        let roll = self
+            .roll
+            .and_then(|r| z.get(r))
+            .map_or(0.0, |phi| phi - self.rest.2);
+        // The vehicle's left is +y travelling towards +x: left side up is a
+        // positive rotation about +x then, a negative one travelling back.
+        let roll_angle = self.direction * scale * roll;
         Pose {
             position: Some(Vector3 {
                 x: self.start + self.velocity * snap.time,
                 y: self.lane,
                 z: self.rest_height + scale * lift,
             }),
-            orientation: Some(about_y(angle)),
+            orientation: Some(compose(about_y(angle), about_x(roll_angle))),
         }
     }
 }
@@ -139,6 +152,16 @@ pub(super) fn about_y(angle: f64) -> Quaternion {
     }
 }
 
+/// The rotation `a` after `b` (Hamilton product a b): pitch of the rolled body.
+fn compose(a: Quaternion, b: Quaternion) -> Quaternion {
+    Quaternion {
+        w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+        x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+        y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+        z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    }
+}
+
 /// Unit quaternion of a rotation by `angle` \[rad\] about +x.
 pub(super) fn about_x(angle: f64) -> Quaternion {
     let (s, c) = (0.5 * angle).sin_cos();
@@ -147,5 +170,46 @@ pub(super) fn about_x(angle: f64) -> Quaternion {
         y: 0.0,
         z: 0.0,
         w: c,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// R(q) v.
+    fn rotate(q: Quaternion, v: [f64; 3]) -> [f64; 3] {
+        let p = Quaternion {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+            w: 0.0,
+        };
+        let conj = Quaternion {
+            x: -q.x,
+            y: -q.y,
+            z: -q.z,
+            w: q.w,
+        };
+        let r = compose(compose(q, p), conj);
+        [r.x, r.y, r.z]
+    }
+
+    #[test]
+    fn roll_lifts_the_left_side_and_pitch_then_tilts_it() {
+        // Roll alone by +0.1 rad about +x: the left side (+y) goes up by sin 0.1.
+        let left = rotate(about_x(0.1), [0.0, 1.0, 0.0]);
+        assert!((left[2] - 0.1f64.sin()).abs() < 1e-15);
+        // Pitch after roll = R_y(a) R_x(b), checked on both axes.
+        let (a, b) = (0.2f64, 0.1f64);
+        let q = compose(about_y(a), about_x(b));
+        let x = rotate(q, [1.0, 0.0, 0.0]);
+        let y = rotate(q, [0.0, 1.0, 0.0]);
+        let want_x = [a.cos(), 0.0, -a.sin()];
+        let want_y = [a.sin() * b.sin(), b.cos(), a.cos() * b.sin()];
+        for k in 0..3 {
+            assert!((x[k] - want_x[k]).abs() < 1e-15, "x {x:?}");
+            assert!((y[k] - want_y[k]).abs() < 1e-15, "y {y:?}");
+        }
     }
 }

@@ -52,7 +52,12 @@ pub fn entity_path(prefix: &str, topic: &str, field: &str) -> String {
 /// name is not one of vbi's.
 pub fn unit_of(leaf: &str) -> &'static str {
     match leaf {
-        "displacement" | "static_displacement" | "deck_displacement" | "roughness" | "x" | "y"
+        "displacement"
+        | "static_displacement"
+        | "deck_displacement"
+        | "roughness"
+        | "x"
+        | "y"
         | "position" => "m",
         "velocity" | "speed" => "m/s",
         "acceleration" => "m/s²",
@@ -104,7 +109,10 @@ mod tests {
             entity_path("runs/a", "/vehicles/2/state", "z_dot[0]"),
             "runs/a/vehicles/2/state/z_dot/0"
         );
-        assert_eq!(entity_path("diff/", "/x", "pose.position.x"), "diff/x/pose/position/x");
+        assert_eq!(
+            entity_path("diff/", "/x", "pose.position.x"),
+            "diff/x/pose/position/x"
+        );
         assert_eq!(series_name("wheels[1].force"), "force[1] [N]");
         assert_eq!(series_name("displacement"), "displacement [m]");
         assert_eq!(series_name("q_ddot[4]"), "q_ddot[4] [√kg·m/s²]");

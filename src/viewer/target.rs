@@ -30,7 +30,9 @@ pub enum TargetError {
     #[error("`save:` needs a file, e.g. save:recordings/run.rrd")]
     NoPath,
     /// A save path that does not end in `.rrd`.
-    #[error("`{0}`: a Rerun recording must end in .rrd (the viewer and `rerun rrd verify` go by it)")]
+    #[error(
+        "`{0}`: a Rerun recording must end in .rrd (the viewer and `rerun rrd verify` go by it)"
+    )]
     NotRrd(String),
 }
 
@@ -75,7 +77,11 @@ mod tests {
 
     #[test]
     fn targets_parse_and_print_back() {
-        for text in ["save:out/run.rrd", "spawn", "connect=rerun+http://10.0.0.2:9876/proxy"] {
+        for text in [
+            "save:out/run.rrd",
+            "spawn",
+            "connect=rerun+http://10.0.0.2:9876/proxy",
+        ] {
             let t: RerunTarget = text.parse().unwrap();
             assert_eq!(t.to_string(), text);
         }
@@ -84,8 +90,17 @@ mod tests {
             Ok(RerunTarget::Connect(DEFAULT_CONNECT_URL.into()))
         );
         assert_eq!("save:".parse::<RerunTarget>(), Err(TargetError::NoPath));
-        assert!(matches!("save:a.mcap".parse::<RerunTarget>(), Err(TargetError::NotRrd(_))));
-        assert!(matches!("view".parse::<RerunTarget>(), Err(TargetError::Unknown(_))));
-        assert!(matches!("connect=".parse::<RerunTarget>(), Err(TargetError::Unknown(_))));
+        assert!(matches!(
+            "save:a.mcap".parse::<RerunTarget>(),
+            Err(TargetError::NotRrd(_))
+        ));
+        assert!(matches!(
+            "view".parse::<RerunTarget>(),
+            Err(TargetError::Unknown(_))
+        ));
+        assert!(matches!(
+            "connect=".parse::<RerunTarget>(),
+            Err(TargetError::Unknown(_))
+        ));
     }
 }

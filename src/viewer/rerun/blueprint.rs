@@ -3,7 +3,9 @@
 //! modal coordinates. Replays get one set of plots holding every run (and
 //! the differences in their own view).
 
-use ::rerun::blueprint::{Blueprint, ContainerLike, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
+use ::rerun::blueprint::{
+    Blueprint, ContainerLike, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+};
 
 /// The layout of one live run with `vehicles` vehicles.
 pub fn run_blueprint(vehicles: usize) -> Blueprint {
@@ -19,10 +21,7 @@ pub fn replay_blueprint(names: &[String], vehicles: usize, with_diff: bool) -> B
 
 fn layout(prefixes: &[String], vehicles: usize, with_diff: bool) -> Blueprint {
     let query = |suffix: &str| -> Vec<String> {
-        prefixes
-            .iter()
-            .map(|p| format!("+ /{p}{suffix}"))
-            .collect()
+        prefixes.iter().map(|p| format!("+ /{p}{suffix}")).collect()
     };
     let mut midspan = query("bridge/midspan/displacement");
     midspan.extend(query("bridge/midspan/static_displacement"));

@@ -33,7 +33,12 @@ pub fn live_series(scenario: &Scenario) -> Vec<(String, String)> {
     let mut add = |topic: &Topic, field: String| {
         out.push((entity_path("", &topic.name(), &field), field));
     };
-    for f in ["displacement", "velocity", "acceleration", "static_displacement"] {
+    for f in [
+        "displacement",
+        "velocity",
+        "acceleration",
+        "static_displacement",
+    ] {
         add(&Topic::Midspan, f.to_owned());
     }
     for name in ["q", "q_dot", "q_ddot"] {

@@ -119,8 +119,11 @@ pub fn replay_to_rerun(
                     ),
                 };
                 let values = td.rows.iter().map(|(_, v)| v[k]);
-                let columns = Scalars::new(values).columns_of_unit_batches().map_err(err)?;
-                rec.send_columns(path.as_str(), [index], columns).map_err(err)?;
+                let columns = Scalars::new(values)
+                    .columns_of_unit_batches()
+                    .map_err(err)?;
+                rec.send_columns(path.as_str(), [index], columns)
+                    .map_err(err)?;
                 summary.diff_series += 1;
             }
         }
@@ -221,15 +224,16 @@ fn replay_one(
                 table,
                 columns,
             } => {
-                let row = flattener
-                    .flatten(m.data, table)
-                    .map_err(|reason| ReplayError::Decode {
-                        path: recording.path().to_path_buf(),
-                        topic: topic.clone(),
-                        schema: flattener.type_name().to_owned(),
-                        log_time_ns: m.log_time,
-                        reason,
-                    })?;
+                let row =
+                    flattener
+                        .flatten(m.data, table)
+                        .map_err(|reason| ReplayError::Decode {
+                            path: recording.path().to_path_buf(),
+                            topic: topic.clone(),
+                            schema: flattener.type_name().to_owned(),
+                            log_time_ns: m.log_time,
+                            reason,
+                        })?;
                 for (id, v) in row.iter().enumerate() {
                     let Some(v) = v else { continue };
                     if columns.len() <= id {

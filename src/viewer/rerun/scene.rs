@@ -85,15 +85,22 @@ fn log_entity(
         }
         rec.log(
             format!("{base}/lines"),
-            &LineStrips3D::new(strips).with_colors(colors).with_radii(radii),
+            &LineStrips3D::new(strips)
+                .with_colors(colors)
+                .with_radii(radii),
         )
         .map_err(err)?;
     }
     if !e.cubes.is_empty() {
         let centers: Vec<[f32; 3]> = e.cubes.iter().map(|c| origin(&c.pose)).collect();
         let sizes: Vec<[f32; 3]> = e.cubes.iter().map(|c| vec3(&c.size)).collect();
-        let quats: Vec<::rerun::Quaternion> = e.cubes.iter().map(|c| orientation(&c.pose)).collect();
-        let colors: Vec<[u8; 4]> = e.cubes.iter().map(|c| c.color.as_ref().map_or([255; 4], rgba)).collect();
+        let quats: Vec<::rerun::Quaternion> =
+            e.cubes.iter().map(|c| orientation(&c.pose)).collect();
+        let colors: Vec<[u8; 4]> = e
+            .cubes
+            .iter()
+            .map(|c| c.color.as_ref().map_or([255; 4], rgba))
+            .collect();
         rec.log(
             format!("{base}/boxes"),
             &Boxes3D::from_centers_and_sizes(centers, sizes)
@@ -138,7 +145,11 @@ fn log_entity(
             .iter()
             .map(|a| Radius::new_scene_units(0.5 * a.shaft_diameter as f32))
             .collect();
-        let colors: Vec<[u8; 4]> = e.arrows.iter().map(|a| a.color.as_ref().map_or([255; 4], rgba)).collect();
+        let colors: Vec<[u8; 4]> = e
+            .arrows
+            .iter()
+            .map(|a| a.color.as_ref().map_or([255; 4], rgba))
+            .collect();
         rec.log(
             format!("{base}/arrows"),
             &Arrows3D::from_vectors(vectors)
@@ -222,11 +233,7 @@ fn rotate(pose: &Option<Pose>, v: [f64; 3]) -> [f64; 3] {
 fn placed(pose: &Option<Pose>, p: &Point3) -> [f32; 3] {
     let r = rotate(pose, [p.x, p.y, p.z]);
     let o = origin(pose);
-    [
-        o[0] + r[0] as f32,
-        o[1] + r[1] as f32,
-        o[2] + r[2] as f32,
-    ]
+    [o[0] + r[0] as f32, o[1] + r[1] as f32, o[2] + r[2] as f32]
 }
 
 #[cfg(test)]
@@ -248,6 +255,14 @@ mod tests {
         });
         let r = rotate(&pose, [1.0, 0.0, 0.0]);
         assert!((r[0]).abs() < 1e-15 && (r[1] - 1.0).abs() < 1e-15 && r[2].abs() < 1e-15);
-        assert_eq!(rgba(&Color { r: 1.0, g: 0.5, b: 0.0, a: 1.0 }), [255, 128, 0, 255]);
+        assert_eq!(
+            rgba(&Color {
+                r: 1.0,
+                g: 0.5,
+                b: 0.0,
+                a: 1.0
+            }),
+            [255, 128, 0, 255]
+        );
     }
 }

@@ -1,0 +1,123 @@
+//! Rerun streams (cargo feature `rerun`; `cargo test --features rerun --test
+//! rerun_stream`): a saved run and a replay are accepted by the official
+//! Rerun CLI of the SDK's version (`rerun rrd verify`, from `rerun-sdk` on
+//! PyPI, see tests/python/requirements.txt), the same run gives the same
+//! stream (`rerun rrd compare`), and the live stream's entity paths are the
+//! ones a replay of the run's MCAP gives.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use vbi::replay::relog::run_inputs;
+use vbi::replay::{DiffOptions, FieldTable, Flattener, Recording};
+use vbi::viewer::paths::entity_path;
+use vbi::viewer::rerun::live::live_series;
+use vbi::viewer::rerun::replay::replay_to_rerun;
+use vbi::viewer::RerunTarget;
+
+fn rerun_cli(args: &[&str], files: &[&Path]) -> (bool, String) {
+    let out = Command::new("rerun")
+        .args(args)
+        .args(files)
+        .output()
+        .expect("the Rerun CLI: pip install -r tests/python/requirements.txt (rerun-sdk ships it)");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.success(), text)
+}
+
+/// Runs `config` recording `mcap` and streaming to `rrd`.
+fn run(config: &str, overrides: &[&str], mcap: &Path, rrd: &Path) {
+    let (loaded, scenario) = common::scenario(config, overrides);
+    let mut opts = vbi::run::RunOptions::new(mcap);
+    opts.rerun = Some(RerunTarget::Save(rrd.to_path_buf()));
+    vbi::run::execute(&scenario, &loaded, &opts).expect("run");
+}
+
+#[test]
+fn a_saved_run_passes_rerun_rrd_verify_and_repeats_exactly() {
+    let dir = common::scratch("rerun-save");
+    let (m1, r1) = (dir.join("a.mcap"), dir.join("a.rrd"));
+    let (m2, r2) = (dir.join("b.mcap"), dir.join("b.rrd"));
+    run("example1-case2.toml", &[], &m1, &r1);
+    run("example1-case2.toml", &[], &m2, &r2);
+    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&r1]);
+    assert!(ok, "rerun rrd verify: {text}");
+    let (ok, text) = rerun_cli(&["rrd", "compare", "--unordered"], &[&r1, &r2]);
+    assert!(ok, "same run, same stream: rerun rrd compare: {text}");
+    // A different run is a different stream (the comparison has teeth).
+    let (m3, r3) = (dir.join("c.mcap"), dir.join("c.rrd"));
+    run("example1-case2.toml", &["vehicles.0.alpha=2.0"], &m3, &r3);
+    let (ok, _) = rerun_cli(&["rrd", "compare", "--unordered"], &[&r1, &r3]);
+    assert!(!ok, "runs at different speeds must not compare equal");
+}
+
+#[test]
+fn live_entity_paths_are_those_of_a_replay_of_the_mcap() {
+    let dir = common::scratch("rerun-paths");
+    let (mcap, rrd) = (dir.join("t.mcap"), dir.join("t.rrd"));
+    run("two-trucks.toml", &[], &mcap, &rrd);
+    let (_, scenario) = common::scenario("two-trucks.toml", &[]);
+    let live: BTreeSet<String> = live_series(&scenario).into_iter().map(|(p, _)| p).collect();
+    // Every numeric field of the recording, named by the replay's rule.
+    let rec = Recording::open(&mcap).unwrap();
+    let mut replayed = BTreeSet::new();
+    for ch in rec.channels().values() {
+        let schema = rec.schema(ch.schema_id).unwrap();
+        if schema.name.starts_with("foxglove.") {
+            continue;
+        }
+        let desc = vbi::replay::flatten::message_descriptor(schema).unwrap();
+        let mut fl = Flattener::new(desc, 0, false);
+        let mut table = FieldTable::new(Vec::new());
+        let mut stream = rec.messages(Some([ch.id].into())).unwrap();
+        if let Some(m) = stream.next_message().unwrap() {
+            fl.flatten(m.data, &mut table).unwrap();
+        }
+        for id in 0..table.len() {
+            replayed.insert(entity_path("", &ch.topic, table.name(id).unwrap()));
+        }
+    }
+    let missing: Vec<&String> = live.difference(&replayed).collect();
+    assert!(
+        missing.is_empty(),
+        "live paths a replay would not give: {missing:?}"
+    );
+    assert!(live.contains("vehicles/1/contacts/force/3"));
+    assert!(live.contains("bridge/modal/q/0"));
+    assert!(live.contains("bridge/midspan/displacement"));
+    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&rrd]);
+    assert!(ok, "rerun rrd verify: {text}");
+}
+
+#[test]
+fn a_replay_of_two_runs_with_differences_passes_rerun_rrd_verify() {
+    let dir = common::scratch("rerun-replay");
+    let a: PathBuf = dir.join("coupled.mcap");
+    let b: PathBuf = dir.join("uncoupled.mcap");
+    run("example1-case2.toml", &[], &a, &dir.join("a.rrd"));
+    run(
+        "example1-case2.toml",
+        &["solver.method=\"uncoupled-modal\""],
+        &b,
+        &dir.join("b.rrd"),
+    );
+    let out = dir.join("replay.rrd");
+    let inputs = run_inputs(&[a, b], &[]).unwrap();
+    let s = replay_to_rerun(
+        &inputs,
+        &DiffOptions::default(),
+        &RerunTarget::Save(out.clone()),
+    )
+    .expect("replay");
+    assert!(s.series["coupled"] > 20, "{s:?}");
+    assert!(s.scene_frames["coupled"] >= 5, "{s:?}");
+    assert!(s.diff_series > 20, "{s:?}");
+    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&out]);
+    assert!(ok, "rerun rrd verify: {text}");
+}
