@@ -1,25 +1,179 @@
 //! Config → model for `[bridge] type = "plate"` (and the `car-7dof` vehicle
-//! keys): the plate deck, its modes, the probe at the deck centre with its
+//! keys): the plate deck (one span, several continuous ones, or independent
+//! simply supported spans), its modes, the probe at the deck centre with its
 //! full-stiffness static influence surface, and the traffic on it. Kept apart
 //! from [`super::build`] (the beam), whose vehicle, damping and roughness
 //! helpers it shares.
 
 use super::build::{check_positive, modal_damping, roughness, vehicle_run, Model};
 use super::load::{ConfigError, LoadedConfig};
-use super::schema::{Car7DofParams, PlateBridgeConfig};
-use crate::model::plate::{PlateEdges, PlateModel, PlateSection};
+use super::schema::{Car7DofParams, Continuity, ElementsX, PlateBridgeConfig};
+use crate::model::beam::Triplet;
+use crate::model::modal::ModalBasis;
+use crate::model::plate::{PlateEdges, PlateError, PlateModel, PlateSection, SimpleSpans};
 use crate::model::roughness::RoughnessProfile;
 use crate::model::vehicle::{Car7Dof, Corner};
-use crate::model::ShapeSample;
-use crate::solver::probe::MidspanProbe;
+use crate::model::{Deck, ShapeSample};
+use crate::solver::probe::{InfluenceFn, MidspanProbe};
 use crate::solver::problem::Problem;
 use crate::solver::uncoupled::FullModel;
+
+/// The plate deck of a config: one plate (continuous over its piers when
+/// it has several spans) or independent simply supported spans.
+enum PlateDeck {
+    Continuous(PlateModel),
+    Simple(SimpleSpans),
+}
+
+impl PlateDeck {
+    fn free_dof_count(&self) -> usize {
+        match self {
+            Self::Continuous(p) => p.free_dof_count(),
+            Self::Simple(s) => s.free_dof_count(),
+        }
+    }
+
+    fn modes(&self, r: usize) -> Result<ModalBasis, PlateError> {
+        match self {
+            Self::Continuous(p) => p.modes(r),
+            Self::Simple(s) => s.modes(r),
+        }
+    }
+
+    fn triplets(&self) -> (Vec<Triplet>, Vec<Triplet>) {
+        match self {
+            Self::Continuous(p) => p.stiffness_and_mass_triplets(),
+            Self::Simple(s) => s.stiffness_and_mass_triplets(),
+        }
+    }
+
+    fn shape_at_into(&self, x: f64, y: f64, out: &mut ShapeSample) -> bool {
+        match self {
+            Self::Continuous(p) => p.shape_at_into(x, y, out),
+            Self::Simple(s) => s.shape_at_into(x, y, out),
+        }
+    }
+
+    fn boxed(&self) -> Box<dyn Deck + Send + Sync> {
+        match self {
+            Self::Continuous(p) => Box::new(p.clone()),
+            Self::Simple(s) => Box::new(s.clone()),
+        }
+    }
+
+    /// The full-stiffness influence of the probe at (x, y), as a closure.
+    fn influence(self, x: f64, y: f64) -> Result<InfluenceFn, PlateError> {
+        Ok(match self {
+            Self::Continuous(p) => {
+                let inf = p.static_influence(x, y)?;
+                Box::new(move |x, y| inf.deflection_at(&p, x, y))
+            }
+            Self::Simple(s) => {
+                let inf = s.static_influence(x, y)?;
+                Box::new(move |x, y| inf.deflection_at(&s, x, y))
+            }
+        })
+    }
+}
+
+/// The span lengths of `[bridge]`: `spans`, or one span of `length`; with
+/// both, they must agree.
+fn span_lengths(cfg: &LoadedConfig, b: &PlateBridgeConfig) -> Result<Vec<f64>, ConfigError> {
+    let spans = match (b.length, &b.spans) {
+        (Some(l), None) => vec![check_positive(cfg, "bridge.length", l)?],
+        (None, Some(s)) => s.clone(),
+        (Some(l), Some(s)) => {
+            let sum: f64 = s.iter().sum();
+            if (sum - l).abs() > 1e-9 * l.abs() {
+                return Err(cfg.key_error(
+                    "bridge.spans",
+                    format!(
+                        "the spans add up to {sum} m but length = {l} m: give one of them, \
+                         or make them agree"
+                    ),
+                ));
+            }
+            s.clone()
+        }
+        (None, None) => {
+            return Err(cfg.key_error(
+                "bridge.length",
+                "give the deck length [m], or its spans, e.g. spans = [25.0, 32.0, 25.0]",
+            ))
+        }
+    };
+    if spans.is_empty() {
+        return Err(cfg.key_error("bridge.spans", "give at least one span length [m]"));
+    }
+    for (i, l) in spans.iter().enumerate() {
+        check_positive(cfg, &format!("bridge.spans.{i}"), *l)?;
+    }
+    Ok(spans)
+}
+
+/// Elements along x in each span: given per span, or the whole deck's
+/// count shared in proportion to the span lengths, which must come out
+/// whole so that a mesh line falls on every pier.
+fn span_columns(
+    cfg: &LoadedConfig,
+    elements: &ElementsX,
+    spans: &[f64],
+) -> Result<Vec<usize>, ConfigError> {
+    let key = "bridge.elements_x";
+    let counts = match elements {
+        ElementsX::PerSpan(v) if v.len() != spans.len() => {
+            return Err(cfg.key_error(
+                key,
+                format!(
+                    "{} element counts for {} spans: give one per span, or one number for \
+                     the whole deck",
+                    v.len(),
+                    spans.len()
+                ),
+            ))
+        }
+        ElementsX::PerSpan(v) => v.clone(),
+        ElementsX::Total(n) => {
+            let total: f64 = spans.iter().sum();
+            let mut out = Vec::with_capacity(spans.len());
+            for (i, l) in spans.iter().enumerate() {
+                let share = *n as f64 * l / total;
+                let whole = share.round();
+                if (share - whole).abs() > 1e-6 * share.max(1.0) || whole < 1.0 {
+                    let suggest: Vec<String> = spans
+                        .iter()
+                        .map(|l| format!("{}", ((*n as f64 * l / total).round() as usize).max(1)))
+                        .collect();
+                    return Err(cfg.key_error(
+                        key,
+                        format!(
+                            "{n} elements shared over spans {spans:?} m give {share:.3} in span \
+                             {i}: a mesh line must fall on every pier; give a total that \
+                             divides in proportion, or one count per span, e.g. \
+                             elements_x = [{}]",
+                            suggest.join(", ")
+                        ),
+                    ));
+                }
+                out.push(whole as usize);
+            }
+            out
+        }
+    };
+    if let Some(i) = counts.iter().position(|&c| c == 0) {
+        return Err(cfg.key_error(
+            &format!("{key}.{i}"),
+            "every span needs at least one element along x",
+        ));
+    }
+    Ok(counts)
+}
 
 /// Builds the model of a config whose `bridge.type` is `plate`.
 pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let b: PlateBridgeConfig = cfg.parse_table("bridge", cfg.config.bridge.clone())?;
+    let spans = span_lengths(cfg, &b)?;
     for (key, v) in [
-        ("bridge.length", b.length),
         ("bridge.width", b.width),
         ("bridge.thickness", b.thickness),
         ("bridge.E", b.e),
@@ -27,27 +181,36 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
     ] {
         check_positive(cfg, key, v)?;
     }
+    let columns = span_columns(cfg, &b.elements_x, &spans)?;
     let s = b.supports;
-    let plate = PlateModel::new(
-        b.length,
-        b.width,
-        b.elements_x,
-        b.elements_y,
-        PlateSection {
-            e: b.e,
-            nu: b.nu,
-            thickness: b.thickness,
-            density: b.rho,
-        },
-        PlateEdges {
-            start: s.start,
-            end: s.end,
-            left: s.left,
-            right: s.right,
-        },
-    )
+    let section = PlateSection {
+        e: b.e,
+        nu: b.nu,
+        thickness: b.thickness,
+        density: b.rho,
+    };
+    let edges = PlateEdges {
+        start: s.start,
+        end: s.end,
+        left: s.left,
+        right: s.right,
+    };
+    let deck = match b.continuity {
+        Continuity::Continuous => {
+            PlateModel::continuous(&spans, &columns, b.width, b.elements_y, section, edges)
+                .map(PlateDeck::Continuous)
+        }
+        // Each span is its own plate with the abutment supports at both ends.
+        Continuity::SimpleSpans => spans
+            .iter()
+            .zip(&columns)
+            .map(|(&l, &n)| PlateModel::new(l, b.width, n, b.elements_y, section, edges))
+            .collect::<Result<Vec<_>, _>>()
+            .and_then(SimpleSpans::new)
+            .map(PlateDeck::Simple),
+    }
     .map_err(|e| cfg.key_error("bridge", e.to_string()))?;
-    let n_free = plate.free_dof_count();
+    let n_free = deck.free_dof_count();
     if b.modes == 0 || b.modes > n_free {
         return Err(cfg.key_error(
             "bridge.modes",
@@ -57,22 +220,15 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
             ),
         ));
     }
-    let modal = plate
+    let modal = deck
         .modes(b.modes)
         .map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
     let (two_xi_omega, fe_damping) = modal_damping(cfg, b.damping.as_ref(), &modal)?;
 
-    let (length, half) = (b.length, 0.5 * b.width);
-    let probe_x = b.probe_x.unwrap_or(0.5 * length);
+    let length: f64 = spans.iter().sum();
+    let half = 0.5 * b.width;
+    let probe_x = b.probe_x.unwrap_or_else(|| default_probe_x(&spans));
     let probe_y = b.probe_y.unwrap_or(0.0);
-    let influence = plate.static_influence(probe_x, probe_y).map_err(|e| {
-        let key = if b.probe_y.is_some() {
-            "bridge.probe_y"
-        } else {
-            "bridge.probe_x"
-        };
-        cfg.key_error(key, e.to_string())
-    })?;
 
     if cfg.config.vehicles.is_empty() {
         return Err(cfg.key_error("vehicles", "add at least one [[vehicles]] table"));
@@ -97,11 +253,11 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
         traffic.push(run);
     }
 
-    let (k_triplets, m_triplets) = plate.stiffness_and_mass_triplets();
+    let (k_triplets, m_triplets) = deck.triplets();
     let mut problem = Problem {
         modal,
         two_xi_omega,
-        deck: Box::new(plate.clone()),
+        deck: deck.boxed(),
         roughness: RoughnessProfile::flat(),
         traffic,
         // The FE matrices, kept for `uncoupled-full` (issue 4).
@@ -116,18 +272,51 @@ pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError
     let r = problem.mode_count();
     let mut shape = ShapeSample::EMPTY;
     let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
-    plate.shape_at_into(probe_x, probe_y, &mut shape);
+    deck.shape_at_into(probe_x, probe_y, &mut shape);
     problem
         .modal
         .contact_vector_into(&shape, &mut psi, &mut dpsi);
+    let influence = deck.influence(probe_x, probe_y).map_err(|e| {
+        let key = if b.probe_y.is_some() {
+            "bridge.probe_y"
+        } else {
+            "bridge.probe_x"
+        };
+        cfg.key_error(key, e.to_string())
+    })?;
     let probe = MidspanProbe {
         x: probe_x,
         y: probe_y,
         psi,
-        influence: Box::new(move |x, y| influence.deflection_at(&plate, x, y)),
+        influence,
         static_loads: problem.static_wheel_loads(),
     };
     Ok(Model::new(cfg, problem, probe, crossing_time))
+}
+
+/// The default probe x \[m\]: the deck's centre point L/2 when it lies
+/// inside a span (one span, or an odd number of equal ones), else the middle
+/// of the span holding L/2 (the left one at a pier), where the deflection
+/// of that span is largest rather than the pier's zero.
+fn default_probe_x(spans: &[f64]) -> f64 {
+    let total: f64 = spans.iter().sum();
+    let centre = 0.5 * total;
+    let mut start = 0.0;
+    for l in spans {
+        let end = start + l;
+        if centre < end - 1e-9 * total {
+            return if centre > start + 1e-9 * total {
+                centre
+            } else {
+                start + 0.5 * l
+            };
+        }
+        if centre <= end {
+            return start + 0.5 * l;
+        }
+        start = end;
+    }
+    centre
 }
 
 /// The `car-7dof` keys as [`Car7Dof`]: wheels 1 front-left (+front,

@@ -392,8 +392,16 @@ pub struct PlateBridgeConfig {
     /// `plate`.
     #[serde(rename = "type")]
     pub kind: String,
-    /// Length L along x [m].
-    pub length: f64,
+    /// Length L along x [m] (or give `spans`; with both, Σ spans = L).
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// Span lengths l_1 … l_s [m], left to right (default: one span, `length`).
+    #[serde(default)]
+    pub spans: Option<Vec<f64>>,
+    /// How the spans meet at the piers: one plate continuous over line
+    /// supports (default), or independent simply supported spans.
+    #[serde(default)]
+    pub continuity: Continuity,
     /// Width b along y [m].
     pub width: f64,
     /// Thickness h [m].
@@ -405,9 +413,11 @@ pub struct PlateBridgeConfig {
     pub nu: f64,
     /// Density ρ [kg/m³].
     pub rho: f64,
-    /// Elements along x (default 10, the seed's Example 2 mesh).
+    /// Elements along x (default 10, the seed's Example 2 mesh): one number
+    /// for the whole deck, split between the spans in proportion to their
+    /// lengths (each share must be a whole number), or one number per span.
     #[serde(default = "default_plate_elements_x")]
-    pub elements_x: usize,
+    pub elements_x: ElementsX,
     /// Elements along y (default 4).
     #[serde(default = "default_plate_elements_y")]
     pub elements_y: usize,
@@ -427,8 +437,30 @@ pub struct PlateBridgeConfig {
     pub damping: Option<DampingConfig>,
 }
 
-fn default_plate_elements_x() -> usize {
-    10
+fn default_plate_elements_x() -> ElementsX {
+    ElementsX::Total(10)
+}
+
+/// `elements_x = 20` (whole deck) or `elements_x = [5, 6, 5]` (per span).
+#[derive(Clone, Debug, Deserialize, PartialEq, Eq)]
+#[serde(untagged)]
+pub enum ElementsX {
+    /// Elements along the whole deck, shared in proportion to span lengths.
+    Total(usize),
+    /// Elements along x in each span.
+    PerSpan(Vec<usize>),
+}
+
+/// `continuity` of a multi-span plate deck.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Continuity {
+    /// One plate continuous over the piers (line supports w = 0).
+    #[default]
+    Continuous,
+    /// Independent spans, each simply supported at both ends (the
+    /// Senneterre layout): no moment crosses a pier.
+    SimpleSpans,
 }
 
 fn default_plate_elements_y() -> usize {

@@ -17,20 +17,32 @@ impl PlateModel {
     /// On an interior element edge the element with the lower index is taken
     /// (any choice is right: the interpolation is C¹).
     pub fn locate(&self, x: f64, y: f64) -> Option<(usize, usize, f64, f64)> {
-        let (nx, ny) = self.elements();
+        let (_, ny) = self.elements();
         let half = 0.5 * self.width();
-        if !((0.0..=self.length()).contains(&x) && (-half..=half).contains(&y)) {
+        if !(-half..=half).contains(&y) {
             return None;
         }
-        let el = self.element();
-        let (sx, sy) = (x / el.hx, (y + half) / el.hy);
+        // The span in O(1) (a pier belongs to the span on its left), then
+        // the column within it by one division.
+        let span = &self.spans()[self.span_index().find(x)?];
+        let el = span.element;
+        let (sx, sy) = ((x - span.start) / el.hx, (y + half) / el.hy);
         // ceil − 1 puts a point on an interior edge in the lower element;
-        // the clamps take the deck's own boundary into the first/last one.
-        let ex = (sx.ceil() as usize).saturating_sub(1).min(nx - 1);
+        // the clamps take the span's own ends into its first/last one.
+        let ex = (sx.ceil() as usize).saturating_sub(1).min(span.columns - 1);
         let ey = (sy.ceil() as usize).saturating_sub(1).min(ny - 1);
         let xi = (sx - ex as f64).clamp(0.0, 1.0);
         let eta = (sy - ey as f64).clamp(0.0, 1.0);
-        Some((ex, ey, xi, eta))
+        Some((span.first_column + ex, ey, xi, eta))
+    }
+
+    /// The element (of its span) of element column `ex`.
+    fn element_of_column(&self, ex: usize) -> crate::model::plate::BfsElement {
+        let spans = self.spans();
+        let k = spans
+            .partition_point(|s| s.first_column + s.columns <= ex)
+            .min(spans.len() - 1);
+        spans[k].element
     }
 
     /// Fills `out` with the vertical-displacement interpolation at (x, y)
@@ -42,7 +54,7 @@ impl PlateModel {
         let Some((ex, ey, xi, eta)) = self.locate(x, y) else {
             return false;
         };
-        let (n, dn_dx) = self.element().shape(xi, eta);
+        let (n, dn_dx) = self.element_of_column(ex).shape(xi, eta);
         let dofs = self.element_dofs(ex, ey);
         for k in 0..ELEMENT_DOFS {
             if let Some(d) = dofs[k] {

@@ -1,6 +1,13 @@
-//! The rectangular deck generator: L × b divided into nx × ny equal BFS
-//! elements, supports per edge, free-dof numbering and dense assembly of
-//! `K_b`, `M_b` (FORMULATION.md, "Bridge").
+//! The rectangular deck generator: L × b divided into nx × ny BFS elements,
+//! supports per edge, free-dof numbering and dense assembly of `K_b`, `M_b`
+//! (FORMULATION.md, "Bridge").
+//!
+//! A deck may be continuous over several spans ([`PlateModel::continuous`]):
+//! the spans l_1 … l_s lie end to end, each meshed with its own number of
+//! equal elements along x (so that a mesh line falls on every pier), and
+//! every pier line x = l_1 + … + l_k is a line support (w = 0 across the full
+//! width, hence also w_y = 0 along it; w_x and w_xy stay free: the plate is
+//! continuous over the pier).
 //!
 //! Nodes are numbered row by row, `node = iy (nx + 1) + ix`, node (0, 0) at
 //! (x, y) = (0, −b/2); each carries (w, w_x, w_y, w_xy). Constrained dofs are
@@ -11,6 +18,7 @@ use faer::Mat;
 use serde::Deserialize;
 
 use super::element::{BfsElement, ElementMatrix, ELEMENT_DOFS, NODE_CORNERS, NODE_DOFS};
+use super::spans::SpanIndex;
 use super::PlateError;
 
 /// Material and thickness of a homogeneous isotropic plate.
@@ -83,6 +91,21 @@ impl Default for PlateEdges {
     }
 }
 
+/// One span of a (continuous) plate deck: its place along x and its mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlateSpan {
+    /// x of its start support \[m\].
+    pub start: f64,
+    /// Span length l \[m\].
+    pub length: f64,
+    /// Index of its first element column (0-based, over the whole deck).
+    pub first_column: usize,
+    /// Elements along x in this span.
+    pub columns: usize,
+    /// Its (shared) element, l / columns × b / ny.
+    pub element: BfsElement,
+}
+
 /// A rectangular plate deck meshed with BFS elements (validated; immutable).
 #[derive(Clone, Debug)]
 pub struct PlateModel {
@@ -92,7 +115,8 @@ pub struct PlateModel {
     ny: usize,
     section: PlateSection,
     edges: PlateEdges,
-    element: BfsElement,
+    spans: Vec<PlateSpan>,
+    index: SpanIndex,
     /// Node dof `4 node + d` → free index, `None` when constrained.
     dof_map: Vec<Option<usize>>,
     free_dofs: usize,
@@ -121,7 +145,36 @@ impl PlateModel {
         section: PlateSection,
         edges: PlateEdges,
     ) -> Result<Self, PlateError> {
-        positive("length", length)?;
+        Self::continuous(&[length], &[nx], width, ny, section, edges)
+    }
+
+    /// A deck continuous over the spans `lengths` l_1 … l_s \[m\] (left to
+    /// right, x from 0 to Σ l), span k meshed with `columns[k]` equal
+    /// elements along x and the whole deck with `ny` across; `edges.start`
+    /// and `edges.end` hold the abutments, every pier between two spans is a
+    /// simple line support (module docs). One span is [`Self::new`].
+    pub fn continuous(
+        lengths: &[f64],
+        columns: &[usize],
+        width: f64,
+        ny: usize,
+        section: PlateSection,
+        edges: PlateEdges,
+    ) -> Result<Self, PlateError> {
+        if lengths.is_empty() || lengths.len() != columns.len() {
+            return Err(PlateError::SpanMesh {
+                spans: lengths.len(),
+                meshes: columns.len(),
+            });
+        }
+        for &l in lengths {
+            positive("length", l)?;
+        }
+        let nx: usize = columns.iter().sum();
+        if columns.contains(&0) {
+            return Err(PlateError::NoElements { nx: 0, ny });
+        }
+        let length: f64 = lengths.iter().sum();
         positive("width", width)?;
         positive("thickness", section.thickness)?;
         positive("E", section.e)?;
@@ -135,8 +188,23 @@ impl PlateModel {
         let all = [edges.start, edges.end, edges.left, edges.right];
         let supported = all.iter().filter(|e| e.holds_w()).count();
         let clamped = all.iter().filter(|e| **e == EdgeSupport::Clamped).count();
+        // A pier is a supported line across the deck.
+        let supported = supported + lengths.len() - 1;
         if supported < 2 && clamped == 0 {
             return Err(PlateError::Mechanism { supported, clamped });
+        }
+        let index = SpanIndex::new(lengths);
+        let mut spans = Vec::with_capacity(lengths.len());
+        let mut first_column = 0;
+        for (k, (&l, &n)) in lengths.iter().zip(columns).enumerate() {
+            spans.push(PlateSpan {
+                start: index.start(k),
+                length: l,
+                first_column,
+                columns: n,
+                element: BfsElement::new(l / n as f64, width / ny as f64),
+            });
+            first_column += n;
         }
 
         let (cols, rows) = (nx + 1, ny + 1);
@@ -159,6 +227,15 @@ impl PlateModel {
             hold(&mut fixed[ix], edges.right, 1);
             hold(&mut fixed[ny * cols + ix], edges.left, 1);
         }
+        for span in &spans[1..] {
+            for iy in 0..rows {
+                hold(
+                    &mut fixed[iy * cols + span.first_column],
+                    EdgeSupport::Simple,
+                    2,
+                );
+            }
+        }
         let mut dof_map = Vec::with_capacity(cols * rows * NODE_DOFS);
         let mut free_dofs = 0;
         for node in &fixed {
@@ -176,7 +253,8 @@ impl PlateModel {
             ny,
             section,
             edges,
-            element: BfsElement::new(length / nx as f64, width / ny as f64),
+            spans,
+            index,
             dof_map,
             free_dofs,
         })
@@ -197,9 +275,28 @@ impl PlateModel {
         (self.nx, self.ny)
     }
 
-    /// The (shared) element.
+    /// The element of the first span (of every element for a one-span deck).
     pub fn element(&self) -> BfsElement {
-        self.element
+        self.spans[0].element
+    }
+
+    /// The spans, left to right (one for [`Self::new`]).
+    pub fn spans(&self) -> &[PlateSpan] {
+        &self.spans
+    }
+
+    /// The span lookup along x (O(1), see [`SpanIndex`]).
+    pub fn span_index(&self) -> &SpanIndex {
+        &self.index
+    }
+
+    /// The span holding element column `ex` (the last for `ex ≥ nx`).
+    fn span_of_column(&self, ex: usize) -> &PlateSpan {
+        let k = self
+            .spans
+            .partition_point(|s| s.first_column + s.columns <= ex)
+            .min(self.spans.len() - 1);
+        &self.spans[k]
     }
 
     /// Material and thickness.
@@ -225,8 +322,15 @@ impl PlateModel {
     /// Position (x, y) \[m\] of node `node`.
     pub fn node_xy(&self, node: usize) -> (f64, f64) {
         let (ix, iy) = (node % (self.nx + 1), node / (self.nx + 1));
+        let x = if ix >= self.nx {
+            self.length
+        } else {
+            // Node ix is the left node of element column ix.
+            let span = self.span_of_column(ix);
+            span.start + span.element.hx * (ix - span.first_column) as f64
+        };
         (
-            self.length * ix as f64 / self.nx as f64,
+            x,
             -0.5 * self.width + self.width * iy as f64 / self.ny as f64,
         )
     }
@@ -256,21 +360,29 @@ impl PlateModel {
     /// equal, so the element matrices are computed once. O(N²) memory: fine up
     /// to a few thousand dofs.
     pub fn stiffness_and_mass(&self) -> (Mat<f64>, Mat<f64>) {
-        let ke = self
-            .element
-            .stiffness(self.section.flexural_rigidity(), self.section.nu);
-        let me = self.element.mass(self.section.mass_per_area());
         let n = self.free_dofs;
         let mut k = Mat::<f64>::zeros(n, n);
         let mut m = Mat::<f64>::zeros(n, n);
-        for ey in 0..self.ny {
-            for ex in 0..self.nx {
-                let dofs = self.element_dofs(ex, ey);
-                scatter(&mut k, &ke, &dofs);
-                scatter(&mut m, &me, &dofs);
+        for span in &self.spans {
+            let (ke, me) = self.span_matrices(span);
+            for ey in 0..self.ny {
+                for ex in span.first_column..span.first_column + span.columns {
+                    let dofs = self.element_dofs(ex, ey);
+                    scatter(&mut k, &ke, &dofs);
+                    scatter(&mut m, &me, &dofs);
+                }
             }
         }
         (k, m)
+    }
+
+    /// The element stiffness and mass of one span's elements.
+    fn span_matrices(&self, span: &PlateSpan) -> (ElementMatrix, ElementMatrix) {
+        (
+            span.element
+                .stiffness(self.section.flexural_rigidity(), self.section.nu),
+            span.element.mass(self.section.mass_per_area()),
+        )
     }
 }
 
@@ -278,21 +390,20 @@ impl PlateModel {
     /// The same K_b and M_b as (row, col, value) triplets, duplicates to be
     /// summed: sparse storage for meshes far beyond dense sizes.
     pub fn stiffness_and_mass_triplets(&self) -> (Vec<Triplet>, Vec<Triplet>) {
-        let ke = self
-            .element
-            .stiffness(self.section.flexural_rigidity(), self.section.nu);
-        let me = self.element.mass(self.section.mass_per_area());
         let cap = self.nx * self.ny * ELEMENT_DOFS * ELEMENT_DOFS;
         let (mut k, mut m) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
-        for ey in 0..self.ny {
-            for ex in 0..self.nx {
-                let dofs = self.element_dofs(ex, ey);
-                for (a, da) in dofs.iter().enumerate() {
-                    let Some(i) = *da else { continue };
-                    for (b, db) in dofs.iter().enumerate() {
-                        let Some(j) = *db else { continue };
-                        k.push((i, j, ke[a][b]));
-                        m.push((i, j, me[a][b]));
+        for span in &self.spans {
+            let (ke, me) = self.span_matrices(span);
+            for ey in 0..self.ny {
+                for ex in span.first_column..span.first_column + span.columns {
+                    let dofs = self.element_dofs(ex, ey);
+                    for (a, da) in dofs.iter().enumerate() {
+                        let Some(i) = *da else { continue };
+                        for (b, db) in dofs.iter().enumerate() {
+                            let Some(j) = *db else { continue };
+                            k.push((i, j, ke[a][b]));
+                            m.push((i, j, me[a][b]));
+                        }
                     }
                 }
             }

@@ -1,7 +1,8 @@
 //! The rectangular plate deck: conforming BFS Kirchhoff plate elements
-//! ([`element`]), the n × m deck generator with per-edge supports and dense
-//! assembly ([`mesh`]), and the deck interpolation and static influence the
-//! contacts and the probe use ([`deck`]).
+//! ([`element`]), the n × m deck generator with per-edge supports, continuous
+//! over one or more spans, and dense assembly ([`mesh`]), the deck
+//! interpolation and static influence the contacts and the probe use
+//! ([`deck`]), and decks of independent simply supported spans ([`spans`]).
 //!
 //! Coordinates: x ∈ [0, L] along the bridge, y ∈ [−b/2, b/2] across it, so
 //! the centre line (a vehicle's default lane y = 0) runs down the middle;
@@ -12,10 +13,12 @@ pub mod deck;
 pub mod element;
 pub mod mesh;
 pub mod modes;
+pub mod spans;
 
 pub use deck::PlateInfluence;
 pub use element::BfsElement;
-pub use mesh::{EdgeSupport, PlateEdges, PlateModel, PlateSection};
+pub use mesh::{EdgeSupport, PlateEdges, PlateModel, PlateSection, PlateSpan};
+pub use spans::{SimpleSpans, SimpleSpansInfluence, SpanIndex};
 
 /// Why a plate model could not be built or solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -33,6 +36,17 @@ pub enum PlateError {
     PoissonRatio {
         /// The offending ν \[-\].
         nu: f64,
+    },
+    /// The span lengths and the per-span element counts do not pair up.
+    #[error(
+        "{spans} span length(s) but {meshes} per-span element count(s): give one element \
+         count along x per span (and at least one span)"
+    )]
+    SpanMesh {
+        /// Number of span lengths given.
+        spans: usize,
+        /// Number of per-span element counts given.
+        meshes: usize,
     },
     /// Zero elements along one direction.
     #[error("at least one element is needed along x and along y (got {nx} × {ny})")]
