@@ -45,6 +45,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     prost_build::Config::new()
         .enable_type_names()
         .type_attribute(".vbi", "#[derive(serde::Serialize)]")
+        // Sorted by name, so the encoding (hence each recording) is byte-stable.
+        .btree_map([".vbi.DeckProbes.probes"])
         .field_attribute(
             ".vbi.RunSummary.status",
             "#[serde(serialize_with = \"crate::record::proto::serialize_status\")]",

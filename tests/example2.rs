@@ -231,8 +231,16 @@ fn plate_config_errors_name_the_key_and_the_fix() {
         ("lane = 0.0", "lane = 3.5", "vehicles.0.lane"),
         ("modes = 20", "modes = 201", "bridge.modes"),
         ("type = \"plate\"", "type = \"plates\"", "bridge.type"),
-        ("modes = 20", "modes = 20\nspans = [40.0, 30.0]", "bridge.spans"),
-        ("modes = 20", "modes = 20\nspans = [30.0, 50.0]", "bridge.elements_x"),
+        (
+            "modes = 20",
+            "modes = 20\nspans = [40.0, 30.0]",
+            "bridge.spans",
+        ),
+        (
+            "modes = 20",
+            "modes = 20\nspans = [30.0, 50.0]",
+            "bridge.elements_x",
+        ),
         ("track = 1.5", "track = -1.5", "vehicles.0.track"),
     ];
     for (from, to, key) in cases {

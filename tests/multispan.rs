@@ -137,7 +137,6 @@ fn levy_shape(mode: LevyMode, a: f64, b: f64, nu: f64, x: f64, y: f64) -> (f64, 
     ((alpha * x).sin() * yy, alpha * (alpha * x).cos() * yy)
 }
 
-
 #[test]
 fn two_equal_continuous_spans_have_the_single_span_frequency_first() {
     // Two 40 m spans, 8 m wide, 10 × 4 elements each. The first mode is
@@ -147,11 +146,16 @@ fn two_equal_continuous_spans_have_the_single_span_frequency_first() {
     // FE mode, and its frequency is the Lévy one to the 10 × 4 mesh's
     // discretisation error (< 1e-3, tests/plate.rs).
     let (l, b) = (40.0, 8.0);
-    let two = PlateModel::continuous(&[l, l], &[10, 10], b, 4, SECTION, PlateEdges::default())
-        .unwrap();
+    let two =
+        PlateModel::continuous(&[l, l], &[10, 10], b, 4, SECTION, PlateEdges::default()).unwrap();
     let one = PlateModel::new(l, b, 10, 4, SECTION, PlateEdges::default()).unwrap();
     let (w2, w1) = (two.modes(4).unwrap(), one.modes(2).unwrap());
-    let levy = levy_modes(l, b, SECTION.nu, 1.2 * (w1.omega()[1] / levy_omega(1.0)).sqrt());
+    let levy = levy_modes(
+        l,
+        b,
+        SECTION.nu,
+        1.2 * (w1.omega()[1] / levy_omega(1.0)).sqrt(),
+    );
     let exact = levy_omega(levy[0].k);
     let rel_fe = (w2.omega()[0] - w1.omega()[0]).abs() / w1.omega()[0];
     let rel_levy = (w2.omega()[0] - exact) / exact;
@@ -183,7 +187,10 @@ fn two_equal_continuous_spans_have_the_single_span_frequency_first() {
     for y in [-4.0, -1.3, 0.0, 2.9, 4.0] {
         assert!(two.shape_at_into(l, y, &mut s));
         w2.contact_vector_into(&s, &mut psi, &mut dpsi);
-        assert!(psi.iter().all(|p| p.abs() < 1e-12), "w at the pier: {psi:?}");
+        assert!(
+            psi.iter().all(|p| p.abs() < 1e-12),
+            "w at the pier: {psi:?}"
+        );
     }
 }
 
@@ -230,7 +237,10 @@ fn independent_spans_keep_each_spans_own_frequencies() {
     let middle = (0..r)
         .filter(|&j| own[1].contains(&basis.omega()[j]))
         .count();
-    assert_eq!(nonzero, middle, "only the middle span's modes move x = 40 m");
+    assert_eq!(
+        nonzero, middle,
+        "only the middle span's modes move x = 40 m"
+    );
     // A probe in span 2 feels nothing from a load in span 1.
     let inf = deck.static_influence(41.0, 0.0).unwrap();
     assert_eq!(inf.deflection_at(&deck, 12.5, 0.0), 0.0);
@@ -246,15 +256,20 @@ fn a_load_in_one_span_lifts_the_next() {
     // pier moment −3Pl/32 lifts the middle of span 2 by w = 3 P l³ / (512 EI).
     let (l, b) = (40.0, 8.0);
     let plate =
-        PlateModel::continuous(&[l, l], &[10, 10], b, 4, SECTION, PlateEdges::default())
-            .unwrap();
+        PlateModel::continuous(&[l, l], &[10, 10], b, 4, SECTION, PlateEdges::default()).unwrap();
     let probe = plate.static_influence(1.5 * l, 0.0).unwrap();
     // A unit load spread across the width (Simpson on 9 points), as a beam sees it.
     let n = 8;
     let uplift: f64 = (0..=n)
         .map(|i| {
             let y = -0.5 * b + b * i as f64 / n as f64;
-            let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             w / (3.0 * n as f64) * probe.deflection_at(&plate, 0.5 * l, y)
         })
         .sum();
@@ -274,7 +289,10 @@ fn a_load_in_one_span_lifts_the_next() {
         &[Support::Pinned, Support::Roller, Support::Roller],
     )
     .unwrap();
-    let beam_fe = bm.static_influence(1.5 * l).unwrap().deflection_at(&bm, 0.5 * l);
+    let beam_fe = bm
+        .static_influence(1.5 * l)
+        .unwrap()
+        .deflection_at(&bm, 0.5 * l);
     println!(
         "uplift at midspan 2 under a unit load at midspan 1: plate {uplift:.4e} m/N, \
          beam 3l³/512EI {beam:.4e} m/N (beam FE {beam_fe:.4e}); own-span deflection {down:.4e} m/N"

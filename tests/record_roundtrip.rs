@@ -260,7 +260,9 @@ fn check_message(topic: Topic, k: u64, data: &[u8]) {
         // Not written by this synthetic recording (uncoupled methods only).
         Topic::SolverIterations => panic!("unexpected /solver/iterations message"),
         // The synthetic recording has no 3-D scene (tests/scene.rs covers it).
-        Topic::Scene | Topic::Tf => panic!("unexpected {topic} in the synthetic recording"),
+        Topic::Scene | Topic::Tf | Topic::Probes => {
+            panic!("unexpected {topic} in the synthetic recording")
+        }
     }
 }
 

@@ -43,6 +43,8 @@ pub struct Model {
     pub vehicle_kinds: Vec<String>,
     /// Time [s] when the last contact leaves the deck.
     pub crossing_time: f64,
+    /// The named point probes of `[[probes]]` (`/bridge/probes`), config order.
+    pub probes: Vec<crate::solver::probe::PointProbe>,
 }
 
 impl Model {
@@ -75,6 +77,7 @@ impl Model {
             problem,
             probe,
             crossing_time,
+            probes: Vec::new(),
         }
     }
 }
@@ -125,8 +128,15 @@ pub(super) fn check_non_negative(
     }
 }
 
-/// Builds the physical model of a loaded config.
+/// Builds the physical model of a loaded config, with its `[[probes]]`.
 pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
+    let mut model = build_bridge_model(cfg)?;
+    model.probes = super::probes::point_probes(cfg, &model.problem)?;
+    Ok(model)
+}
+
+/// The model of the bridge `type` (probes not yet attached).
+fn build_bridge_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let kind = cfg
         .config
         .bridge

@@ -160,6 +160,7 @@ fn placeholder_config() -> Config {
         bridge: toml::Table::new(),
         vehicles: vec![],
         roughness: None,
+        probes: Vec::new(),
         solver: Default::default(),
     }
 }

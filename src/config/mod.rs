@@ -4,6 +4,7 @@
 pub mod build;
 pub mod load;
 pub mod plate;
+mod probes;
 pub mod schema;
 
 pub use build::{build_model, build_scenario, Model, Scenario};

@@ -18,9 +18,26 @@ pub struct Config {
     /// Deck roughness; absent means a smooth deck.
     #[serde(default)]
     pub roughness: Option<toml::Table>,
+    /// Named deck points recorded on `/bridge/probes` (`[[probes]]`).
+    #[serde(default)]
+    pub probes: Vec<ProbeConfig>,
     /// Time stepping.
     #[serde(default)]
     pub solver: SolverConfig,
+}
+
+/// One `[[probes]]` table: a named deck point whose displacement, velocity
+/// and acceleration are recorded on `/bridge/probes`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeConfig {
+    /// Name, unique and non-empty (the key of the probe in the channel).
+    pub name: String,
+    /// Position x [m] along the bridge.
+    pub x: f64,
+    /// Position y [m] across the deck (default 0, the centre line; beams ignore it).
+    #[serde(default)]
+    pub y: f64,
 }
 
 /// Supports and material of a 2-D beam bridge.

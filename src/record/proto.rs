@@ -196,8 +196,11 @@ mod tests {
         assert_eq!(
             names,
             [
+                "vbi.DeckProbes",
+                "vbi.DeckProbes.ProbesEntry",
                 "vbi.MidspanDeflection",
                 "vbi.ModalState",
+                "vbi.ProbeSample",
                 "vbi.RunSummary",
                 "vbi.SolverIterations",
                 "vbi.VehicleState",

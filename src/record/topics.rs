@@ -6,6 +6,7 @@
 //! |--------------------------|-------------------------|
 //! | `/bridge/midspan`        | `vbi.MidspanDeflection` |
 //! | `/bridge/modal`          | `vbi.ModalState`        |
+//! | `/bridge/probes`         | `vbi.DeckProbes`        |
 //! | `/vehicles/<i>/state`    | `vbi.VehicleState`      |
 //! | `/vehicles/<i>/contacts` | `vbi.WheelContacts`     |
 //! | `/run/summary`           | `vbi.RunSummary`        |
@@ -30,6 +31,7 @@ pub const SCHEMA_ENCODING: &str = "protobuf";
 
 const MIDSPAN: &str = "/bridge/midspan";
 const MODAL: &str = "/bridge/modal";
+const PROBES: &str = "/bridge/probes";
 const RUN_SUMMARY: &str = "/run/summary";
 const SOLVER_ITERATIONS: &str = "/solver/iterations";
 const SCENE: &str = "/scene";
@@ -45,6 +47,9 @@ pub enum Topic {
     Midspan,
     /// `/bridge/modal` → [`proto::ModalState`].
     Modal,
+    /// `/bridge/probes` → [`proto::DeckProbes`]: the named probe points of
+    /// the config, per recorded step (only when probes are declared).
+    Probes,
     /// `/vehicles/<i>/state` → [`proto::VehicleState`], vehicle `i` (0-based).
     VehicleState(usize),
     /// `/vehicles/<i>/contacts` → [`proto::WheelContacts`], vehicle `i` (0-based).
@@ -68,6 +73,7 @@ impl Topic {
         match self {
             Topic::Midspan => MIDSPAN.to_owned(),
             Topic::Modal => MODAL.to_owned(),
+            Topic::Probes => PROBES.to_owned(),
             Topic::VehicleState(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_STATE_SUFFIX}"),
             Topic::VehicleContacts(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_CONTACTS_SUFFIX}"),
             Topic::RunSummary => RUN_SUMMARY.to_owned(),
@@ -83,6 +89,7 @@ impl Topic {
         match self {
             Topic::Midspan => proto::MidspanDeflection::full_name(),
             Topic::Modal => proto::ModalState::full_name(),
+            Topic::Probes => proto::DeckProbes::full_name(),
             Topic::VehicleState(_) => proto::VehicleState::full_name(),
             Topic::VehicleContacts(_) => proto::WheelContacts::full_name(),
             Topic::RunSummary => proto::RunSummary::full_name(),
@@ -98,6 +105,7 @@ impl Topic {
         match topic {
             MIDSPAN => return Some(Topic::Midspan),
             MODAL => return Some(Topic::Modal),
+            PROBES => return Some(Topic::Probes),
             RUN_SUMMARY => return Some(Topic::RunSummary),
             SOLVER_ITERATIONS => return Some(Topic::SolverIterations),
             SCENE => return Some(Topic::Scene),
@@ -139,6 +147,7 @@ mod tests {
         for topic in [
             Topic::Midspan,
             Topic::Modal,
+            Topic::Probes,
             Topic::VehicleState(0),
             Topic::VehicleState(12),
             Topic::VehicleContacts(3),
@@ -163,6 +172,7 @@ mod tests {
     fn schema_names_are_the_proto_full_names() {
         assert_eq!(Topic::Midspan.schema_name(), "vbi.MidspanDeflection");
         assert_eq!(Topic::Modal.schema_name(), "vbi.ModalState");
+        assert_eq!(Topic::Probes.schema_name(), "vbi.DeckProbes");
         assert_eq!(Topic::VehicleState(1).schema_name(), "vbi.VehicleState");
         assert_eq!(Topic::VehicleContacts(1).schema_name(), "vbi.WheelContacts");
         assert_eq!(Topic::RunSummary.schema_name(), "vbi.RunSummary");

@@ -4,8 +4,8 @@
 
 use crate::config::{LoadedConfig, Scenario};
 use crate::record::proto::{
-    MidspanDeflection, ModalState, RunSummary, SolverIterations, Status, VehicleState,
-    WheelContact, WheelContacts,
+    DeckProbes, MidspanDeflection, ModalState, ProbeSample, RunSummary, SolverIterations, Status,
+    VehicleState, WheelContact, WheelContacts,
 };
 use crate::record::{ChannelId, McapSink, RecordError, Topic};
 use crate::scene::{Scene, SceneError};
@@ -51,6 +51,14 @@ struct VehicleChannels {
     wheels: std::ops::Range<usize>,
 }
 
+/// `/bridge/probes`: the message, its entries kept in name order, and for
+/// each entry (in that order) the index of its probe in `Model::probes`.
+struct ProbeChannel {
+    ch: ChannelId,
+    message: DeckProbes,
+    order: Vec<usize>,
+}
+
 /// The scene channels and when their next frame is due.
 struct SceneChannels {
     scene: Scene,
@@ -71,6 +79,8 @@ pub(super) struct Recorder {
     midspan: MidspanDeflection,
     modal: ModalState,
     vehicles: Vec<VehicleChannels>,
+    /// `/bridge/probes`, registered when the config declares probes.
+    probes: Option<ProbeChannel>,
     /// `/solver/iterations`, registered for the iterative methods only.
     iterations_ch: Option<ChannelId>,
     iterations: SolverIterations,
@@ -136,6 +146,30 @@ impl Recorder {
             dof += ndv;
             wheel += nt;
         }
+        let probes = if scenario.model.probes.is_empty() {
+            None
+        } else {
+            let list = &scenario.model.probes;
+            let mut order: Vec<usize> = (0..list.len()).collect();
+            // The map iterates in key order: the same order, found once here.
+            order.sort_by(|&a, &b| list[a].name.cmp(&list[b].name));
+            let probes = list
+                .iter()
+                .map(|p| {
+                    let sample = ProbeSample {
+                        x: p.x,
+                        y: p.y,
+                        ..Default::default()
+                    };
+                    (p.name.clone(), sample)
+                })
+                .collect();
+            Some(ProbeChannel {
+                ch: sink.add_topic(Topic::Probes)?,
+                message: DeckProbes { probes },
+                order,
+            })
+        };
         let iterations_ch = if scenario.method.is_iterative() {
             Some(sink.add_topic(Topic::SolverIterations)?)
         } else {
@@ -169,6 +203,7 @@ impl Recorder {
                 q_ddot: vec![0.0; r],
             },
             vehicles,
+            probes,
             iterations_ch,
             iterations: SolverIterations::default(),
             scene,
@@ -274,6 +309,16 @@ impl Recorder {
         self.modal.q_dot.copy_from_slice(&snap.q_dot);
         self.modal.q_ddot.copy_from_slice(&snap.q_ddot);
         sink.write(self.modal_ch, t, &self.modal)?;
+        if let Some(pc) = &mut self.probes {
+            // In place, in key order: no lookup, no allocation.
+            for (sample, &k) in pc.message.probes.values_mut().zip(&pc.order) {
+                let (w, v, a) = scenario.model.probes[k].dynamic(snap);
+                sample.displacement = w;
+                sample.velocity = v;
+                sample.acceleration = a;
+            }
+            sink.write(pc.ch, t, &pc.message)?;
+        }
         for (vc, run) in self
             .vehicles
             .iter_mut()

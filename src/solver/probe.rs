@@ -1,7 +1,9 @@
 //! The midspan probe: dynamic deflection from the modal state, and the
 //! quasi-static reference under the same static wheel loads (impact factor,
 //! Table 2). The static value comes from a full-stiffness influence line, not
-//! from the truncated modal basis.
+//! from the truncated modal basis. Also the named point probes of the config
+//! (`[[probes]]`, channel `/bridge/probes`): displacement, velocity and
+//! acceleration at any deck point.
 
 use crate::solver::problem::Snapshot;
 
@@ -45,6 +47,29 @@ impl MidspanProbe {
             .enumerate()
             .map(|(i, p)| p * (self.influence)(s.contact_x[i], s.contact_y[i]))
             .sum()
+    }
+}
+
+/// A named deck point whose response is recorded (`[[probes]]`):
+/// `w = ψ(x, y)ᵀ y`, `ẇ = ψᵀ ẏ`, `ẅ = ψᵀ ÿ` (FORMULATION.md, eq. 12).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointProbe {
+    /// Name, unique in the run (validated non-empty at load).
+    pub name: String,
+    /// Position x [m] along the bridge.
+    pub x: f64,
+    /// Position y [m] across the deck (beams ignore it).
+    pub y: f64,
+    /// ψ at the point, one entry per mode [m per unit modal coordinate].
+    pub psi: Vec<f64>,
+}
+
+impl PointProbe {
+    /// Displacement [m], velocity [m/s], acceleration [m/s²] at the point,
+    /// up positive. Allocates nothing.
+    pub fn dynamic(&self, s: &Snapshot) -> (f64, f64, f64) {
+        let dot = |q: &[f64]| -> f64 { self.psi.iter().zip(q).map(|(a, b)| a * b).sum() };
+        (dot(&s.q), dot(&s.q_dot), dot(&s.q_ddot))
     }
 }
 

@@ -171,7 +171,10 @@ impl SimpleSpans {
     fn local(&self, x: f64) -> Option<(usize, f64)> {
         let k = self.index.find(x)?;
         // Clamped so rounding of x − x_k cannot leave the span.
-        Some((k, (x - self.index.start(k)).clamp(0.0, self.spans[k].length())))
+        Some((
+            k,
+            (x - self.index.start(k)).clamp(0.0, self.spans[k].length()),
+        ))
     }
 
     /// Fills `out` at (x, y) \[m\] from the span there (its dofs shifted to
@@ -276,9 +279,7 @@ impl SimpleSpansInfluence {
     /// this surface was computed from. Allocates nothing.
     pub fn deflection_at(&self, deck: &SimpleSpans, x: f64, y: f64) -> f64 {
         match deck.local(x) {
-            Some((k, xl)) if k == self.span => {
-                self.influence.deflection_at(&deck.spans[k], xl, y)
-            }
+            Some((k, xl)) if k == self.span => self.influence.deflection_at(&deck.spans[k], xl, y),
             // A load on the pier itself belongs to the left span; a pier
             // carries it directly, so it deflects nothing either way.
             _ => 0.0,
