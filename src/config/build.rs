@@ -6,7 +6,7 @@ use super::load::{nearest, ConfigError, LoadedConfig};
 use super::schema::*;
 use crate::model::beam::{BeamModel, BeamSection, Support};
 use crate::model::modal::{ModalBasis, RayleighDamping};
-use crate::model::roughness::{RoughnessProfile, RoughnessSpec};
+use crate::model::roughness::{RoughnessProfile, RoughnessSpec, Tracks};
 use crate::model::vehicle::{Axle, Contact, ContactLaw, Vehicle, GRAVITY};
 use crate::model::ShapeSample;
 use crate::solver::probe::MidspanProbe;
@@ -602,7 +602,22 @@ pub(super) fn roughness(
     let Some(table) = &cfg.config.roughness else {
         return Ok(RoughnessProfile::flat());
     };
-    let spec: RoughnessSpec = cfg.parse_table("roughness", table.clone())?;
+    // `tracks` is the road's, not the spectrum's: split off before the spec.
+    let mut table = table.clone();
+    let tracks = match table.remove("tracks") {
+        None => Tracks::Same,
+        Some(v) => match v.as_str() {
+            Some("same") => Tracks::Same,
+            Some("independent") => Tracks::Independent,
+            _ => {
+                return Err(cfg.key_error(
+                    "roughness.tracks",
+                    format!("{v} is not a track mode: use \"same\" or \"independent\""),
+                ))
+            }
+        },
+    };
+    let spec: RoughnessSpec = cfg.parse_table("roughness", table)?;
     spec.validate()
         .map_err(|e| cfg.key_error("roughness", e.to_string()))?;
     let tail = cfg.config.solver.tail.max(0.0);
@@ -617,7 +632,7 @@ pub(super) fn roughness(
             }
         }
     }
-    RoughnessProfile::generate(&spec, lo, hi, 2.0 * (deck.1 - deck.0))
+    RoughnessProfile::generate_tracks(&spec, tracks, lo, hi, 2.0 * (deck.1 - deck.0))
         .map_err(|e| cfg.key_error("roughness", e.to_string()))
 }
 

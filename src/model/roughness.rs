@@ -330,6 +330,16 @@ impl RoughnessSpec {
         }
     }
 
+    /// The same spectrum and band with another phase seed (`None` stays `None`).
+    pub fn with_seed(&self, seed: u64) -> Self {
+        let mut out = self.clone();
+        match &mut out {
+            RoughnessSpec::None => {}
+            RoughnessSpec::Psd { seed: s, .. } | RoughnessSpec::Iso { seed: s, .. } => *s = seed,
+        }
+        out
+    }
+
     /// Checks that every field is physical: A_r finite and ≥ 0, n_min finite and
     /// > 0, n_max finite and > n_min. Names the first offending field.
     pub fn validate(&self) -> Result<(), RoughnessError> {
@@ -528,6 +538,36 @@ impl RoughnessSeries {
     }
 }
 
+/// How the wheel tracks of a lane share the road profile (`[roughness]
+/// tracks = "same" | "independent"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tracks {
+    /// One profile r(x) under every wheel (the 2-D model's road).
+    #[default]
+    Same,
+    /// Two independent profiles of the same spectrum: the left track (wheels
+    /// at y ≥ lane centre) with the spec's seed, the right track (y < lane
+    /// centre) with [`track_seed`]`(seed, 1)`. Independent phases, so their
+    /// coherence is zero at every wavelength (a rough upper bound on the roll
+    /// excitation; measured roads are coherent at long wavelengths).
+    Independent,
+}
+
+/// The phase seed of wheel track `k` (0 left, 1 right) of a road whose spec
+/// has seed `seed`: the seed itself for track 0 (so `independent`'s left
+/// track is `same`'s profile), else a SplitMix64 scramble of seed and k, so
+/// that nearby seeds give unrelated tracks.
+pub fn track_seed(seed: u64, k: u64) -> u64 {
+    if k == 0 {
+        return seed;
+    }
+    let mut z = seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// r and r' at one grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RoughnessSample {
@@ -543,6 +583,9 @@ pub struct RoughnessSample {
 /// samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoughnessProfile {
+    /// The right wheel track's own profile ([`Tracks::Independent`]); `None`
+    /// when every wheel reads this one.
+    right: Option<Box<RoughnessProfile>>,
     samples: Vec<RoughnessSample>,
     mask: usize,
     x_start: f64,
@@ -557,6 +600,7 @@ impl RoughnessProfile {
     /// The smooth deck: `eval` returns exactly (0, 0) everywhere; no samples.
     pub fn flat() -> Self {
         Self {
+            right: None,
             samples: Vec::new(),
             mask: 0,
             x_start: 0.0,
@@ -583,6 +627,54 @@ impl RoughnessProfile {
     ) -> Result<Self, RoughnessError> {
         let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
         Ok(Self::from_series(&series))
+    }
+
+    /// [`Self::generate`] with the wheel tracks of `tracks`: one profile, or
+    /// a left one (the spec's seed) and an independent right one
+    /// ([`track_seed`]`(seed, 1)`), read through [`Self::eval_at`].
+    pub fn generate_tracks(
+        spec: &RoughnessSpec,
+        tracks: Tracks,
+        x_start: f64,
+        x_end: f64,
+        min_length: f64,
+    ) -> Result<Self, RoughnessError> {
+        let mut left = Self::generate(spec, x_start, x_end, min_length)?;
+        if let (Tracks::Independent, Some(seed)) = (tracks, spec.seed()) {
+            let right = Self::generate(
+                &spec.with_seed(track_seed(seed, 1)),
+                x_start,
+                x_end,
+                min_length,
+            )?;
+            left.right = Some(Box::new(right));
+        }
+        Ok(left)
+    }
+
+    /// The profile of one wheel track: 0 left (this one), 1 right (its own
+    /// with [`Tracks::Independent`], else this one).
+    pub fn track(&self, k: usize) -> &RoughnessProfile {
+        match (k, &self.right) {
+            (1, Some(right)) => right,
+            _ => self,
+        }
+    }
+
+    /// Whether the two wheel tracks have independent profiles.
+    pub fn has_independent_tracks(&self) -> bool {
+        self.right.is_some()
+    }
+
+    /// (r \[m\], dr/dx [-]) at x \[m\] under a wheel `side` \[m\] from its
+    /// lane's centre line (y − lane; ≥ 0 the left track, < 0 the right one).
+    /// Same cost as [`Self::eval`]; allocates nothing.
+    #[inline]
+    pub fn eval_at(&self, x: f64, side: f64) -> (f64, f64) {
+        match &self.right {
+            Some(right) if side < 0.0 => right.eval(x),
+            _ => self.eval(x),
+        }
     }
 
     /// Samples a series over one period: N = the power of two ≥ 32 n_max L_c
@@ -634,6 +726,7 @@ impl RoughnessProfile {
         }
 
         let mut profile = Self {
+            right: None,
             samples,
             mask: len - 1,
             x_start: series.x_start,

@@ -237,7 +237,7 @@ impl<'a> CoupledStepper<'a> {
             self.problem
                 .modal
                 .contact_vector_into(&self.shape, psi, dpsi);
-            let (rough, slope) = self.problem.roughness.eval(x);
+            let (rough, slope) = self.problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
             self.snapshot.contact_x[ci] = x;

@@ -239,7 +239,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
             let on = self.problem.deck.shape_at_into(x, y, &mut self.shapes[ci]);
-            let (rough, slope) = self.problem.roughness.eval(x);
+            let (rough, slope) = self.problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
             self.snapshot.contact_x[ci] = x;
