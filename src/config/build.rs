@@ -17,13 +17,14 @@ use crate::solver::SolverError;
 use nalgebra::{DMatrix, DVector};
 
 /// Vehicle types and the keys each takes besides the motion keys.
-const VEHICLE_TYPES: [&str; 7] = [
+const VEHICLE_TYPES: [&str; 8] = [
     "moving-force",
     "quarter-car",
     "rigid-bar",
     "half-car",
     "truck",
     "car-7dof",
+    "truck-3d",
     "custom",
 ];
 
@@ -533,6 +534,30 @@ fn vehicle_model(
             let mut v = Vehicle::truck(p.body_mass, p.pitch_inertia, &axles).map_err(physical)?;
             v.kind = kind.to_string();
             Ok(v)
+        }
+        "truck-3d" => {
+            let p: Truck3dParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
+            let truck = crate::model::vehicle::Truck3d {
+                body_mass: p.body_mass,
+                pitch_inertia: p.pitch_inertia,
+                roll_inertia: p.roll_inertia,
+                axles: p
+                    .axles
+                    .iter()
+                    .map(|a| crate::model::vehicle::Truck3dAxle {
+                        offset: a.offset,
+                        mass: a.mass,
+                        roll_inertia: a.roll_inertia,
+                        track: a.track,
+                        spring_track: a.spring_track.unwrap_or(a.track),
+                        ks: a.ks,
+                        cs: a.cs,
+                        kt: a.kt,
+                        ct: a.ct,
+                    })
+                    .collect(),
+            };
+            Vehicle::truck_3d(&truck).map_err(physical)
         }
         "car-7dof" => {
             let p: Car7DofParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;

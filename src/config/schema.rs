@@ -551,3 +551,43 @@ pub struct Car7DofParams {
     #[serde(default)]
     pub ct: [f64; 4],
 }
+
+/// One axle of `type = "truck-3d"`: a rigid beam in bounce and roll with a
+/// wheel at each end, hung from the body by a spring/damper at each side.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truck3dAxleParams {
+    /// Distance ahead of the body's centre of mass [m] (negative behind).
+    pub offset: f64,
+    /// Unsprung mass of the whole axle [kg].
+    pub mass: f64,
+    /// Roll inertia of the axle [kg m²].
+    pub roll_inertia: f64,
+    /// Wheel track: lateral distance between the two tyres [m].
+    pub track: f64,
+    /// Lateral distance between the two suspension springs [m] (default: `track`).
+    #[serde(default)]
+    pub spring_track: Option<f64>,
+    /// Suspension stiffness [N/m] and damping [N s/m], per side.
+    pub ks: f64,
+    #[serde(default)]
+    pub cs: f64,
+    /// Tyre stiffness [N/m] and damping [N s/m], per wheel.
+    pub kt: f64,
+    #[serde(default)]
+    pub ct: f64,
+}
+
+/// `type = "truck-3d"`: body in bounce, pitch and roll on axles in bounce
+/// and roll (see [`crate::model::vehicle::Truck3d`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truck3dParams {
+    /// Sprung mass [kg].
+    pub body_mass: f64,
+    /// Body pitch and roll inertia [kg m²].
+    pub pitch_inertia: f64,
+    pub roll_inertia: f64,
+    /// Axles, front first.
+    pub axles: Vec<Truck3dAxleParams>,
+}

@@ -11,7 +11,9 @@ use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
 mod car7;
+mod truck3d;
 pub use car7::{Car7Dof, Corner};
+pub use truck3d::{Truck3d, Truck3dAxle};
 
 /// Standard gravity g [m/s²] used by all presets.
 pub const GRAVITY: f64 = 9.81;
