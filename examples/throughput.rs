@@ -2,8 +2,11 @@
 //!
 //!     cargo run --release --example throughput
 //!
-//! Prints steps per second for Example 1 (10 modes, 2 contacts) and for a
-//! 20-mode beam under a four-axle truck (4 damped contacts). "off" is the bare
+//! Prints steps per second for Example 1 (10 modes, 2 contacts), for a
+//! 20-mode beam under a four-axle truck (4 damped contacts), for Example 2
+//! (the 20-mode BFS plate under one seven-dof car, 4 damped tyres: issue 5's
+//! "step speed for 20 modes and one 7-dof car"), and for the three-span
+//! plate with a 3-D truck and the car in two lanes (10 contacts). "off" is the bare
 //! stepper plus the midspan probe; "on" is `vbi run` writing every channel of
 //! every step to MCAP (zstd).
 
@@ -28,6 +31,8 @@ fn main() -> anyhow::Result<()> {
             vec!["vehicles.0.alpha=0.31".to_string()],
         ),
         ("bench-20modes-4axles.toml", vec![]),
+        ("example2.toml", vec!["vehicles.0.speed=20".to_string()]),
+        ("three-span-two-lane.toml", vec![]),
     ] {
         let loaded = vbi::config::load(&config(name), &overrides)?;
         let mut scenario = vbi::config::build_scenario(&loaded)?;

@@ -41,7 +41,9 @@ fn example2_coupled_and_uncoupled_modal_agree_through_vbi_diff() {
         un.push("solver.method=\"uncoupled-modal\"".into());
         let uncoupled = record(&dir, &format!("uncoupled-{speed}"), &un);
         let report = diff(&coupled, &uncoupled, &opts).expect("diff");
-        let f = report.field(MIDSPAN, "displacement").expect("midspan field");
+        let f = report
+            .field(MIDSPAN, "displacement")
+            .expect("midspan field");
         println!(
             "v = {speed:>4} m/s, dt = {dt:.4e} s: midspan rel L2 {:.3e}, max |Δw| {:.3e} m",
             f.figures.rel_l2, f.figures.max_abs_diff

@@ -31,13 +31,20 @@ static GLOBAL: Counting = Counting;
 fn coupled_step_allocates_nothing() {
     // Two trucks with damped tyres (the Woodbury path) on a rough deck, and
     // the undamped rigid bar of Example 1.
-    for config in [
-        "two-trucks.toml",
-        "example1-case1.toml",
-        "moving-force.toml",
-        "example2.toml",
+    for (config, overrides) in [
+        ("two-trucks.toml", &[][..]),
+        ("example1-case1.toml", &[]),
+        ("moving-force.toml", &[]),
+        ("example2.toml", &[]),
+        // Continuous three-span plate, two lanes, independent wheel tracks,
+        // named probes; and the same deck as independent spans.
+        ("three-span-two-lane.toml", &[]),
+        (
+            "three-span-two-lane.toml",
+            &["bridge.continuity=\"simple-spans\""],
+        ),
     ] {
-        let (_, sc) = common::scenario(config, &[]);
+        let (_, sc) = common::scenario(config, overrides);
         let mut stepper =
             vbi::solver::coupled::CoupledStepper::new(&sc.model.problem, sc.dt).expect("stepper");
         stepper.step();
@@ -48,6 +55,9 @@ fn coupled_step_allocates_nothing() {
             stepper.step();
             let snap = stepper.snapshot();
             checksum += sc.model.probe.dynamic(snap).0 + sc.model.probe.static_deflection(snap);
+            for p in &sc.model.probes {
+                checksum += p.dynamic(snap).0;
+            }
         }
         let after = ALLOCATIONS.load(Ordering::Relaxed);
         assert!(checksum.is_finite());
