@@ -33,9 +33,9 @@ pub struct Config {
 pub struct ProbeConfig {
     /// Name, unique and non-empty (the key of the probe in the channel).
     pub name: String,
-    /// Position x [m] along the bridge.
+    /// Position x \[m\] along the bridge.
     pub x: f64,
-    /// Position y [m] across the deck (default 0, the centre line; beams ignore it).
+    /// Position y \[m\] across the deck (default 0, the centre line; beams ignore it).
     #[serde(default)]
     pub y: f64,
 }
@@ -409,10 +409,10 @@ pub struct PlateBridgeConfig {
     /// `plate`.
     #[serde(rename = "type")]
     pub kind: String,
-    /// Length L along x [m] (or give `spans`; with both, Σ spans = L).
+    /// Length L along x \[m\] (or give `spans`; with both, Σ spans = L).
     #[serde(default)]
     pub length: Option<f64>,
-    /// Span lengths l_1 … l_s [m], left to right (default: one span, `length`).
+    /// Span lengths l_1 … l_s \[m\], left to right (default: one span, `length`).
     #[serde(default)]
     pub spans: Option<Vec<f64>>,
     /// How the spans meet at the piers: one plate continuous over line
@@ -557,22 +557,22 @@ pub struct Car7DofParams {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Truck3dAxleParams {
-    /// Distance ahead of the body's centre of mass [m] (negative behind).
+    /// Distance ahead of the body's centre of mass \[m\] (negative behind).
     pub offset: f64,
-    /// Unsprung mass of the whole axle [kg].
+    /// Unsprung mass of the whole axle \[kg\].
     pub mass: f64,
-    /// Roll inertia of the axle [kg m²].
+    /// Roll inertia of the axle \[kg m²\].
     pub roll_inertia: f64,
-    /// Wheel track: lateral distance between the two tyres [m].
+    /// Wheel track: lateral distance between the two tyres \[m\].
     pub track: f64,
-    /// Lateral distance between the two suspension springs [m] (default: `track`).
+    /// Lateral distance between the two suspension springs \[m\] (default: `track`).
     #[serde(default)]
     pub spring_track: Option<f64>,
-    /// Suspension stiffness [N/m] and damping [N s/m], per side.
+    /// Suspension stiffness \[N/m\] and damping \[N s/m\], per side.
     pub ks: f64,
     #[serde(default)]
     pub cs: f64,
-    /// Tyre stiffness [N/m] and damping [N s/m], per wheel.
+    /// Tyre stiffness \[N/m\] and damping \[N s/m\], per wheel.
     pub kt: f64,
     #[serde(default)]
     pub ct: f64,
@@ -583,9 +583,9 @@ pub struct Truck3dAxleParams {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Truck3dParams {
-    /// Sprung mass [kg].
+    /// Sprung mass \[kg\].
     pub body_mass: f64,
-    /// Body pitch and roll inertia [kg m²].
+    /// Body pitch and roll inertia \[kg m²\].
     pub pitch_inertia: f64,
     pub roll_inertia: f64,
     /// Axles, front first.

@@ -56,16 +56,16 @@ impl MidspanProbe {
 pub struct PointProbe {
     /// Name, unique in the run (validated non-empty at load).
     pub name: String,
-    /// Position x [m] along the bridge.
+    /// Position x \[m\] along the bridge.
     pub x: f64,
-    /// Position y [m] across the deck (beams ignore it).
+    /// Position y \[m\] across the deck (beams ignore it).
     pub y: f64,
-    /// ψ at the point, one entry per mode [m per unit modal coordinate].
+    /// ψ at the point, one entry per mode \[m per unit modal coordinate\].
     pub psi: Vec<f64>,
 }
 
 impl PointProbe {
-    /// Displacement [m], velocity [m/s], acceleration [m/s²] at the point,
+    /// Displacement \[m\], velocity \[m/s\], acceleration \[m/s²\] at the point,
     /// up positive. Allocates nothing.
     pub fn dynamic(&self, s: &Snapshot) -> (f64, f64, f64) {
         let dot = |q: &[f64]| -> f64 { self.psi.iter().zip(q).map(|(a, b)| a * b).sum() };
