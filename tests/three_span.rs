@@ -170,3 +170,45 @@ fn two_lanes_of_moving_forces_superpose() {
     // Central difference is linear in the loads: equal to rounding.
     assert!(worst < 1e-12 * peak, "{worst} vs {peak}");
 }
+
+#[test]
+fn every_method_agrees_on_both_kinds_of_multi_span_deck() {
+    // The full FE deck of `uncoupled-full` comes from the element triplets
+    // (for independent spans, the spans' own concatenated): at the config's
+    // Δt = 1 ms all three methods must give the same midspan history.
+    for continuity in ["continuous", "simple-spans"] {
+        let set = format!("bridge.continuity=\"{continuity}\"");
+        let run = |method: &str| {
+            let (_, sc) = common::scenario(CONFIG, &[&set, &format!("solver.method=\"{method}\"")]);
+            vbi::run::midspan_history(&sc).expect("run")
+        };
+        let coupled = run("coupled");
+        let norm = coupled
+            .displacement
+            .iter()
+            .map(|w| w * w)
+            .sum::<f64>()
+            .sqrt();
+        for method in ["uncoupled-modal", "uncoupled-full"] {
+            let other = run(method);
+            assert_eq!(other.displacement.len(), coupled.displacement.len());
+            let diff = coupled
+                .displacement
+                .iter()
+                .zip(&other.displacement)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            let rel = diff / norm;
+            println!(
+                "{continuity}: {method} vs coupled: midspan rel L2 {rel:.3e}, IF {:.5} vs {:.5}",
+                other.peaks.impact_factor(),
+                coupled.peaks.impact_factor()
+            );
+            // Second-order integrators at Δt = 1 ms (1/8 of the explicit
+            // limit) differ by O(Δt²); the full model adds the modes beyond
+            // the 20 kept. 1e-3 as for Example 2 (tests/uncoupled.rs).
+            assert!(rel < 1e-3, "{continuity} {method}: {rel}");
+        }
+    }
+}
