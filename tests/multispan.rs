@@ -315,3 +315,15 @@ fn spans_refuse_unmatched_meshes() {
     let msg = e.err().unwrap().to_string();
     assert!(msg.contains("per span"), "{msg}");
 }
+
+#[test]
+fn independent_spans_must_share_the_width() {
+    let a = PlateModel::new(20.0, 8.0, 4, 2, SECTION, PlateEdges::default()).unwrap();
+    let b = PlateModel::new(20.0, 9.0, 4, 2, SECTION, PlateEdges::default()).unwrap();
+    let err = SimpleSpans::new(vec![a, b])
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(err.contains("same width") && err.contains("9"), "{err}");
+    assert!(SimpleSpans::new(Vec::new()).is_err());
+}

@@ -48,6 +48,14 @@ pub enum PlateError {
         /// Number of per-span element counts given.
         meshes: usize,
     },
+    /// Independent spans laid end to end must share one deck width.
+    #[error("the spans of one deck must have the same width: {first} m and {other} m")]
+    SpanWidths {
+        /// Width of the first span \[m\].
+        first: f64,
+        /// A different width \[m\].
+        other: f64,
+    },
     /// Zero elements along one direction.
     #[error("at least one element is needed along x and along y (got {nx} × {ny})")]
     NoElements {

@@ -86,10 +86,14 @@ impl SpanIndex {
         }
         let b = ((x / self.bucket) as usize).min(self.first.len() - 1);
         let mut s = self.first[b];
-        // At most one step (a bucket is no wider than a span); the bound
-        // keeps rounding from walking off the end.
+        // At most one step either way (a bucket is no wider than a span;
+        // back only when rounding of x / bucket or b · bucket puts x on the
+        // pier that starts span s); the bounds keep rounding from walking off.
         while s + 1 < self.len() && x > self.bounds[s + 1] {
             s += 1;
+        }
+        while s > 0 && x <= self.bounds[s] {
+            s -= 1;
         }
         Some(s)
     }
@@ -117,9 +121,9 @@ impl SimpleSpans {
         };
         let width = first.width();
         if let Some(other) = spans.iter().find(|s| s.width() != width) {
-            return Err(PlateError::NotPositive {
-                key: "width (every span must have the same width)",
-                value: other.width(),
+            return Err(PlateError::SpanWidths {
+                first: width,
+                other: other.width(),
             });
         }
         let lengths: Vec<f64> = spans.iter().map(PlateModel::length).collect();
@@ -283,6 +287,43 @@ impl SimpleSpansInfluence {
             // A load on the pier itself belongs to the left span; a pier
             // carries it directly, so it deflects nothing either way.
             _ => 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reference: a linear scan, left span at a pier.
+    fn scan(bounds: &[f64], x: f64) -> Option<usize> {
+        if !(bounds[0]..=bounds[bounds.len() - 1]).contains(&x) {
+            return None;
+        }
+        (0..bounds.len() - 1).find(|&s| x <= bounds[s + 1])
+    }
+
+    #[test]
+    fn the_bucket_lookup_equals_a_linear_scan() {
+        for lengths in [
+            vec![25.0, 32.0, 25.0],
+            vec![1.0, 50.0, 0.5, 10.0],
+            vec![7.3],
+            vec![0.1, 0.1, 30.0, 0.1],
+        ] {
+            let index = SpanIndex::new(&lengths);
+            let bounds = index.bounds.clone();
+            let total = index.total();
+            // Every pier exactly, both sides of it, and a fine sweep.
+            let mut xs: Vec<f64> = bounds.clone();
+            for b in &bounds {
+                xs.extend([b - 1e-9, b + 1e-9]);
+            }
+            xs.extend((0..=5000).map(|i| total * i as f64 / 5000.0));
+            xs.extend([-1e-12, total + 1e-12, f64::NAN, f64::INFINITY]);
+            for x in xs {
+                assert_eq!(index.find(x), scan(&bounds, x), "{lengths:?} at x = {x}");
+            }
         }
     }
 }
