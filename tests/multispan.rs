@@ -321,8 +321,7 @@ fn independent_spans_must_share_the_width() {
     let a = PlateModel::new(20.0, 8.0, 4, 2, SECTION, PlateEdges::default()).unwrap();
     let b = PlateModel::new(20.0, 9.0, 4, 2, SECTION, PlateEdges::default()).unwrap();
     let err = SimpleSpans::new(vec![a, b])
-        .err()
-        .expect("refused")
+        .expect_err("refused")
         .to_string();
     assert!(err.contains("same width") && err.contains("9"), "{err}");
     assert!(SimpleSpans::new(Vec::new()).is_err());

@@ -120,10 +120,10 @@ fn an_unknown_track_mode_names_the_key() {
         &format!("{text}\n[roughness]\nkind = \"iso\"\nclass = \"B\"\ntracks = \"both\"\n"),
     );
     let loaded = vbi::config::load(&path, &[]).expect("load");
-    let err = vbi::config::build_model(&loaded)
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(err) = vbi::config::build_model(&loaded) else {
+        panic!("tracks = \"both\" was accepted");
+    };
+    let err = err.to_string();
     assert!(
         err.contains("`roughness.tracks`") && err.contains("independent"),
         "{err}"
