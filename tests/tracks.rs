@@ -1,10 +1,12 @@
 //! Per-wheel-track roughness (`[roughness] tracks`): `same` gives one
 //! profile under every wheel, `independent` a second, unrelated profile of
-//! the same spectrum under the right-hand wheels; on the road, only the
-//! latter rolls a symmetric car.
+//! the same spectrum under the right-hand wheels, `coherent` one whose
+//! phases follow the left's at long wavelengths; on the road, only the
+//! latter two roll a symmetric car.
 
 mod common;
 
+use std::f64::consts::PI;
 use vbi::model::roughness::{track_seed, RoughnessProfile, RoughnessSeries, RoughnessSpec, Tracks};
 use vbi::solver::coupled::CoupledStepper;
 
@@ -57,18 +59,108 @@ fn same_tracks_are_one_profile_independent_ones_differ_with_the_spectrum_varianc
     }
     // The right track's seed is a deterministic function of seed and index.
     let right = RoughnessProfile::generate(&spec.with_seed(track_seed(7, 1)), x0, x1, lc).unwrap();
-    assert_eq!(ind.track(1), &right);
+    assert!(ind.track(1) == &right);
     assert_ne!(track_seed(7, 1), track_seed(8, 1));
     assert_eq!(track_seed(7, 0), 7);
 }
 
+#[test]
+fn coherent_tracks_keep_the_spectrum_and_match_the_coherence_model() {
+    let (x0, x1, lc) = (-30.0, 130.0, 200.0);
+    let spec = iso_b(5);
+    let tracks = Tracks::Coherent { length: 2.0 };
+    let road = RoughnessProfile::generate_tracks(&spec, tracks, x0, x1, lc).unwrap();
+    let series = RoughnessSeries::new(&spec, x0, x1, lc).unwrap();
+    let partner = series.coherent_partner(track_seed(5, 1), tracks);
+    // The wiring: the right track is the partner series, the left the spec's.
+    assert!(road.track(1) == &RoughnessProfile::from_series(&partner));
+    assert!(road.track(0).samples() == RoughnessProfile::from_series(&series).samples());
+    // Same amplitudes: each track has the spectrum's variance exactly.
+    let target = series.variance();
+    for k in 0..2 {
+        let v = grid_variance(road.track(k));
+        assert!(
+            (v - target).abs() < 1e-12 * target,
+            "track {k}: {v} vs {target}"
+        );
+    }
+    // Per harmonic, cos(φ_R − φ_L) = cos δ_k with E[cos δ] = γ(n_k) and
+    // Var = (1 + sin 2Δ / 2Δ) / 2 − γ²: the standardised sum over a bin is
+    // ~N(0, 1); every bin (50 harmonics, Δn = 0.25 cycle/m) and the whole
+    // band must lie within 4 standard deviations.
+    let (hl, hr) = (series.harmonics(), partner.harmonics());
+    let stats: Vec<(f64, f64, f64, f64)> = hl
+        .iter()
+        .zip(hr)
+        .map(|(a, b)| {
+            assert_eq!((a.n, a.amplitude), (b.n, b.amplitude));
+            let g = tracks.coherence(a.n);
+            // Δ from γ by bisection, as the generator does.
+            let (mut lo, mut hi) = (0.0_f64, PI);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if mid.sin() / mid > g {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            let d: f64 = 0.5 * (lo + hi);
+            let var = 0.5 * (1.0 + (2.0 * d).sin() / (2.0 * d)) - g * g;
+            (a.n, (b.phase - a.phase).cos(), g, var.max(0.0))
+        })
+        .collect();
+    let z = |bin: &[(f64, f64, f64, f64)]| -> (f64, f64, f64) {
+        let count = bin.len() as f64;
+        let dev: f64 = bin.iter().map(|s| s.1 - s.2).sum();
+        let var: f64 = bin.iter().map(|s| s.3).sum();
+        (
+            bin.iter().map(|s| s.1).sum::<f64>() / count,
+            bin.iter().map(|s| s.2).sum::<f64>() / count,
+            dev / var.sqrt(),
+        )
+    };
+    println!("   n [cycle/m]    mean cos δ   model γ       z");
+    for bin in stats.chunks(50) {
+        let (got, want, zb) = z(bin);
+        if bin[0].0 < 2.0 {
+            println!(
+                "{:>7.3}–{:<7.3} {got:>10.4} {want:>9.4} {zb:>7.2}",
+                bin[0].0,
+                bin[bin.len() - 1].0
+            );
+        }
+        assert!(
+            zb.abs() < 4.0,
+            "bin at n = {}: {got} vs {want} (z = {zb})",
+            bin[0].0
+        );
+    }
+    let (_, _, z_all) = z(&stats);
+    println!("whole band: z = {z_all:.2} over {} harmonics", stats.len());
+    assert!(z_all.abs() < 4.0, "{z_all}");
+    // λ_c = 0: γ ≡ 1, the same road under both tracks.
+    let zero =
+        RoughnessProfile::generate_tracks(&spec, Tracks::Coherent { length: 0.0 }, x0, x1, lc)
+            .unwrap();
+    assert!(zero.has_independent_tracks());
+    assert!(zero.track(1).samples() == zero.track(0).samples());
+}
+
 /// Largest |roll| and |pitch| [rad] of the seven-dof car over `steps`
-/// coupled steps of Example 2 on a rough deck with `tracks`.
+/// coupled steps of Example 2 on a rough deck with `tracks` (plus, for
+/// `coherent`, λ_c = 2 m).
 fn car_roll_and_pitch(tracks: &str, steps: usize) -> (f64, f64) {
     let dir = common::scratch(&format!("tracks-{tracks}"));
     let text = std::fs::read_to_string(common::config_path("example2.toml")).expect("read");
-    let extra =
-        format!("\n[roughness]\nkind = \"iso\"\nclass = \"B\"\nseed = 3\ntracks = \"{tracks}\"\n");
+    let coherence = if tracks == "coherent" {
+        "coherence_length = 2.0\n"
+    } else {
+        ""
+    };
+    let extra = format!(
+        "\n[roughness]\nkind = \"iso\"\nclass = \"B\"\nseed = 3\ntracks = \"{tracks}\"\n{coherence}"
+    );
     let path = common::write_config(&dir, "rough.toml", &format!("{text}{extra}"));
     let over = vec![
         "vehicles.0.speed=40".to_string(),
@@ -91,6 +183,7 @@ fn car_roll_and_pitch(tracks: &str, steps: usize) -> (f64, f64) {
 fn only_independent_tracks_roll_a_symmetric_car() {
     let (roll_same, pitch_same) = car_roll_and_pitch("same", 3000);
     let (roll_ind, pitch_ind) = car_roll_and_pitch("independent", 3000);
+    let (roll_coh, _) = car_roll_and_pitch("coherent", 3000);
     println!(
         "max |roll|: same {roll_same:.3e} rad, independent {roll_ind:.3e} rad; \
          max |pitch|: {pitch_same:.3e}, {pitch_ind:.3e} rad"
@@ -108,6 +201,42 @@ fn only_independent_tracks_roll_a_symmetric_car() {
         roll_ind > 0.1 * pitch_ind,
         "{roll_ind} vs pitch {pitch_ind}"
     );
+    // Coherent tracks (λ_c = 2 m) share the long waves: they roll it, less.
+    println!("max |roll| with coherent tracks (λ_c = 2 m): {roll_coh:.3e} rad");
+    assert!(
+        roll_coh > 1e3 * roll_same && roll_coh < roll_ind,
+        "{roll_coh} vs {roll_ind}"
+    );
+}
+
+#[test]
+fn coherence_length_goes_with_coherent_tracks_only() {
+    let dir = common::scratch("tracks-coherence-keys");
+    let text = std::fs::read_to_string(common::config_path("example2.toml")).expect("read");
+    for (extra, key) in [
+        ("tracks = \"coherent\"\n", "roughness.coherence_length"),
+        (
+            "tracks = \"coherent\"\ncoherence_length = -1.0\n",
+            "roughness.coherence_length",
+        ),
+        (
+            "tracks = \"same\"\ncoherence_length = 2.0\n",
+            "roughness.coherence_length",
+        ),
+    ] {
+        let path = common::write_config(
+            &dir,
+            "bad.toml",
+            &format!("{text}\n[roughness]\nkind = \"iso\"\nclass = \"B\"\n{extra}"),
+        );
+        let loaded = vbi::config::load(&path, &[]).expect("load");
+        let Err(err) = vbi::config::build_model(&loaded) else {
+            panic!("{extra} was accepted");
+        };
+        let err = err.to_string();
+        println!("{err}");
+        assert!(err.contains(&format!("`{key}`")), "{extra}: {err}");
+    }
 }
 
 #[test]

@@ -629,19 +629,42 @@ pub(super) fn roughness(
     };
     // `tracks` is the road's, not the spectrum's: split off before the spec.
     let mut table = table.clone();
+    let length = table.remove("coherence_length");
     let tracks = match table.remove("tracks") {
         None => Tracks::Same,
         Some(v) => match v.as_str() {
             Some("same") => Tracks::Same,
             Some("independent") => Tracks::Independent,
+            Some("coherent") => {
+                let Some(length) = length
+                    .as_ref()
+                    .and_then(|l| l.as_float().or_else(|| l.as_integer().map(|i| i as f64)))
+                else {
+                    return Err(cfg.key_error(
+                        "roughness.coherence_length",
+                        "tracks = \"coherent\" needs coherence_length = λ_c [m] \
+                         (γ(n) = exp(−n λ_c)), e.g. 2.0",
+                    ));
+                };
+                check_non_negative(cfg, "roughness.coherence_length", length)?;
+                Tracks::Coherent { length }
+            }
             _ => {
                 return Err(cfg.key_error(
                     "roughness.tracks",
-                    format!("{v} is not a track mode: use \"same\" or \"independent\""),
+                    format!(
+                        "{v} is not a track mode: use \"same\", \"independent\" or \"coherent\""
+                    ),
                 ))
             }
         },
     };
+    if length.is_some() && !matches!(tracks, Tracks::Coherent { .. }) {
+        return Err(cfg.key_error(
+            "roughness.coherence_length",
+            "only used with tracks = \"coherent\"",
+        ));
+    }
     let spec: RoughnessSpec = cfg.parse_table("roughness", table)?;
     spec.validate()
         .map_err(|e| cfg.key_error("roughness", e.to_string()))?;

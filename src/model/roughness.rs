@@ -514,6 +514,35 @@ impl RoughnessSeries {
         self.period
     }
 
+    /// The series of a parallel track with coherence `tracks.coherence(n)`
+    /// to this one ([`Tracks::Coherent`]): the same n_k and a_k, phases
+    /// φ_k + δ_k with δ_k = Δ_k (2u_k − 1), u_k drawn like the phases from
+    /// `ChaCha8Rng::seed_from_u64(seed)` for k = 1, 2, … and Δ_k from
+    /// sin Δ_k / Δ_k = γ(n_k).
+    pub fn coherent_partner(&self, seed: u64, tracks: Tracks) -> RoughnessSeries {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // Skip the draws of the harmonics below the band, as `new` does.
+        for _ in 1..self.k_first {
+            rng.next_u64();
+        }
+        let harmonics = self
+            .harmonics
+            .iter()
+            .map(|h| {
+                let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+                let spread = phase_spread(tracks.coherence(h.n));
+                Harmonic {
+                    phase: h.phase + spread * (2.0 * u - 1.0),
+                    ..*h
+                }
+            })
+            .collect();
+        RoughnessSeries {
+            harmonics,
+            ..self.clone()
+        }
+    }
+
     /// Variance of r over one period, Σ a_k²/2 \[m²\].
     pub fn variance(&self) -> f64 {
         self.harmonics
@@ -539,9 +568,8 @@ impl RoughnessSeries {
 }
 
 /// How the wheel tracks of a lane share the road profile (`[roughness]
-/// tracks = "same" | "independent"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+/// tracks = "same" | "independent" | "coherent"`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Tracks {
     /// One profile r(x) under every wheel (the 2-D model's road).
     #[default]
@@ -552,6 +580,45 @@ pub enum Tracks {
     /// coherence is zero at every wavelength (a rough upper bound on the roll
     /// excitation; measured roads are coherent at long wavelengths).
     Independent,
+    /// The right track's harmonic k has the left one's amplitude and phase
+    /// plus a random offset δ_k, uniform in [−Δ_k, Δ_k] with
+    /// sin Δ_k / Δ_k = γ(n_k), so that E[cos δ_k] = γ(n_k): the expected
+    /// cross-spectrum is γ(n) S(n) while each track keeps exactly S(n). The
+    /// model coherence is γ(n) = exp(−n λ_c): wavelengths well above λ_c
+    /// move both tracks alike, well below it independently (λ_c = 0: the
+    /// same profile). A simple model of the measured trend, not a published fit.
+    Coherent {
+        /// Coherence length λ_c \[m\], ≥ 0 (of the order of the track width).
+        length: f64,
+    },
+}
+
+impl Tracks {
+    /// The model coherence γ(n) \[-\] between the tracks at n [cycle/m].
+    pub fn coherence(self, n: f64) -> f64 {
+        match self {
+            Tracks::Same => 1.0,
+            Tracks::Independent => 0.0,
+            Tracks::Coherent { length } => (-n * length).exp(),
+        }
+    }
+}
+
+/// The half-width Δ ∈ [0, π] with sin Δ / Δ = γ, γ ∈ [0, 1] (bisection;
+/// sin Δ / Δ falls monotonically from 1 at 0 to 0 at π).
+fn phase_spread(gamma: f64) -> f64 {
+    let gamma = gamma.clamp(0.0, 1.0);
+    let (mut lo, mut hi) = (0.0_f64, PI);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let sinc = if mid == 0.0 { 1.0 } else { mid.sin() / mid };
+        if sinc > gamma {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// The phase seed of wheel track `k` (0 left, 1 right) of a road whose spec
@@ -583,7 +650,8 @@ pub struct RoughnessSample {
 /// samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoughnessProfile {
-    /// The right wheel track's own profile ([`Tracks::Independent`]); `None`
+    /// The right wheel track's own profile ([`Tracks::Independent`],
+    /// [`Tracks::Coherent`]); `None`
     /// when every wheel reads this one.
     right: Option<Box<RoughnessProfile>>,
     samples: Vec<RoughnessSample>,
@@ -630,8 +698,9 @@ impl RoughnessProfile {
     }
 
     /// [`Self::generate`] with the wheel tracks of `tracks`: one profile, or
-    /// a left one (the spec's seed) and an independent right one
-    /// ([`track_seed`]`(seed, 1)`), read through [`Self::eval_at`].
+    /// a left one (the spec's seed) and a right one, independent or partly
+    /// coherent ([`Tracks`], phases from [`track_seed`]`(seed, 1)`), read
+    /// through [`Self::eval_at`].
     pub fn generate_tracks(
         spec: &RoughnessSpec,
         tracks: Tracks,
@@ -639,21 +708,36 @@ impl RoughnessProfile {
         x_end: f64,
         min_length: f64,
     ) -> Result<Self, RoughnessError> {
-        let mut left = Self::generate(spec, x_start, x_end, min_length)?;
-        if let (Tracks::Independent, Some(seed)) = (tracks, spec.seed()) {
-            let right = Self::generate(
+        let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
+        let mut left = Self::from_series(&series);
+        let Some(seed) = spec.seed() else {
+            return Ok(left);
+        };
+        let right = match tracks {
+            Tracks::Same => return Ok(left),
+            Tracks::Independent => Self::generate(
                 &spec.with_seed(track_seed(seed, 1)),
                 x_start,
                 x_end,
                 min_length,
-            )?;
-            left.right = Some(Box::new(right));
-        }
+            )?,
+            Tracks::Coherent { length } => {
+                if !(length.is_finite() && length >= 0.0) {
+                    return Err(RoughnessError::InvalidField {
+                        field: "coherence_length",
+                        value: length,
+                        reason: "must be a finite length >= 0 [m]",
+                    });
+                }
+                Self::from_series(&series.coherent_partner(track_seed(seed, 1), tracks))
+            }
+        };
+        left.right = Some(Box::new(right));
         Ok(left)
     }
 
     /// The profile of one wheel track: 0 left (this one), 1 right (its own
-    /// with [`Tracks::Independent`], else this one).
+    /// with independent or coherent tracks, else this one).
     pub fn track(&self, k: usize) -> &RoughnessProfile {
         match (k, &self.right) {
             (1, Some(right)) => right,
