@@ -6,7 +6,7 @@ use super::load::{nearest, ConfigError, LoadedConfig};
 use super::schema::*;
 use crate::model::beam::{BeamModel, BeamSection, Support};
 use crate::model::modal::{ModalBasis, RayleighDamping};
-use crate::model::roughness::{RoughnessProfile, RoughnessSpec};
+use crate::model::roughness::{RoughnessProfile, RoughnessSpec, Tracks};
 use crate::model::vehicle::{Axle, Contact, ContactLaw, Vehicle, GRAVITY};
 use crate::model::ShapeSample;
 use crate::solver::probe::MidspanProbe;
@@ -17,13 +17,14 @@ use crate::solver::SolverError;
 use nalgebra::{DMatrix, DVector};
 
 /// Vehicle types and the keys each takes besides the motion keys.
-const VEHICLE_TYPES: [&str; 7] = [
+const VEHICLE_TYPES: [&str; 8] = [
     "moving-force",
     "quarter-car",
     "rigid-bar",
     "half-car",
     "truck",
     "car-7dof",
+    "truck-3d",
     "custom",
 ];
 
@@ -43,6 +44,8 @@ pub struct Model {
     pub vehicle_kinds: Vec<String>,
     /// Time [s] when the last contact leaves the deck.
     pub crossing_time: f64,
+    /// The named point probes of `[[probes]]` (`/bridge/probes`), config order.
+    pub probes: Vec<crate::solver::probe::PointProbe>,
 }
 
 impl Model {
@@ -75,6 +78,7 @@ impl Model {
             problem,
             probe,
             crossing_time,
+            probes: Vec::new(),
         }
     }
 }
@@ -125,8 +129,15 @@ pub(super) fn check_non_negative(
     }
 }
 
-/// Builds the physical model of a loaded config.
+/// Builds the physical model of a loaded config, with its `[[probes]]`.
 pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
+    let mut model = build_bridge_model(cfg)?;
+    model.probes = super::probes::point_probes(cfg, &model.problem)?;
+    Ok(model)
+}
+
+/// The model of the bridge `type` (probes not yet attached).
+fn build_bridge_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let kind = cfg
         .config
         .bridge
@@ -524,6 +535,30 @@ fn vehicle_model(
             v.kind = kind.to_string();
             Ok(v)
         }
+        "truck-3d" => {
+            let p: Truck3dParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
+            let truck = crate::model::vehicle::Truck3d {
+                body_mass: p.body_mass,
+                pitch_inertia: p.pitch_inertia,
+                roll_inertia: p.roll_inertia,
+                axles: p
+                    .axles
+                    .iter()
+                    .map(|a| crate::model::vehicle::Truck3dAxle {
+                        offset: a.offset,
+                        mass: a.mass,
+                        roll_inertia: a.roll_inertia,
+                        track: a.track,
+                        spring_track: a.spring_track.unwrap_or(a.track),
+                        ks: a.ks,
+                        cs: a.cs,
+                        kt: a.kt,
+                        ct: a.ct,
+                    })
+                    .collect(),
+            };
+            Vehicle::truck_3d(&truck).map_err(physical)
+        }
         "car-7dof" => {
             let p: Car7DofParams = cfg.parse_table_with(prefix, table, &MOTION_KEYS)?;
             Vehicle::car_7dof(&super::plate::car_7dof_params(cfg, prefix, &p)?).map_err(physical)
@@ -592,7 +627,45 @@ pub(super) fn roughness(
     let Some(table) = &cfg.config.roughness else {
         return Ok(RoughnessProfile::flat());
     };
-    let spec: RoughnessSpec = cfg.parse_table("roughness", table.clone())?;
+    // `tracks` is the road's, not the spectrum's: split off before the spec.
+    let mut table = table.clone();
+    let length = table.remove("coherence_length");
+    let tracks = match table.remove("tracks") {
+        None => Tracks::Same,
+        Some(v) => match v.as_str() {
+            Some("same") => Tracks::Same,
+            Some("independent") => Tracks::Independent,
+            Some("coherent") => {
+                let Some(length) = length
+                    .as_ref()
+                    .and_then(|l| l.as_float().or_else(|| l.as_integer().map(|i| i as f64)))
+                else {
+                    return Err(cfg.key_error(
+                        "roughness.coherence_length",
+                        "tracks = \"coherent\" needs coherence_length = λ_c [m] \
+                         (γ(n) = exp(−n λ_c)), e.g. 2.0",
+                    ));
+                };
+                check_non_negative(cfg, "roughness.coherence_length", length)?;
+                Tracks::Coherent { length }
+            }
+            _ => {
+                return Err(cfg.key_error(
+                    "roughness.tracks",
+                    format!(
+                        "{v} is not a track mode: use \"same\", \"independent\" or \"coherent\""
+                    ),
+                ))
+            }
+        },
+    };
+    if length.is_some() && !matches!(tracks, Tracks::Coherent { .. }) {
+        return Err(cfg.key_error(
+            "roughness.coherence_length",
+            "only used with tracks = \"coherent\"",
+        ));
+    }
+    let spec: RoughnessSpec = cfg.parse_table("roughness", table)?;
     spec.validate()
         .map_err(|e| cfg.key_error("roughness", e.to_string()))?;
     let tail = cfg.config.solver.tail.max(0.0);
@@ -607,7 +680,7 @@ pub(super) fn roughness(
             }
         }
     }
-    RoughnessProfile::generate(&spec, lo, hi, 2.0 * (deck.1 - deck.0))
+    RoughnessProfile::generate_tracks(&spec, tracks, lo, hi, 2.0 * (deck.1 - deck.0))
         .map_err(|e| cfg.key_error("roughness", e.to_string()))
 }
 

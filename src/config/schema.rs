@@ -18,9 +18,26 @@ pub struct Config {
     /// Deck roughness; absent means a smooth deck.
     #[serde(default)]
     pub roughness: Option<toml::Table>,
+    /// Named deck points recorded on `/bridge/probes` (`[[probes]]`).
+    #[serde(default)]
+    pub probes: Vec<ProbeConfig>,
     /// Time stepping.
     #[serde(default)]
     pub solver: SolverConfig,
+}
+
+/// One `[[probes]]` table: a named deck point whose displacement, velocity
+/// and acceleration are recorded on `/bridge/probes`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeConfig {
+    /// Name, unique and non-empty (the key of the probe in the channel).
+    pub name: String,
+    /// Position x \[m\] along the bridge.
+    pub x: f64,
+    /// Position y \[m\] across the deck (default 0, the centre line; beams ignore it).
+    #[serde(default)]
+    pub y: f64,
 }
 
 /// Supports and material of a 2-D beam bridge.
@@ -392,8 +409,16 @@ pub struct PlateBridgeConfig {
     /// `plate`.
     #[serde(rename = "type")]
     pub kind: String,
-    /// Length L along x [m].
-    pub length: f64,
+    /// Length L along x \[m\] (or give `spans`; with both, Σ spans = L).
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// Span lengths l_1 … l_s \[m\], left to right (default: one span, `length`).
+    #[serde(default)]
+    pub spans: Option<Vec<f64>>,
+    /// How the spans meet at the piers: one plate continuous over line
+    /// supports (default), or independent simply supported spans.
+    #[serde(default)]
+    pub continuity: Continuity,
     /// Width b along y [m].
     pub width: f64,
     /// Thickness h [m].
@@ -405,9 +430,11 @@ pub struct PlateBridgeConfig {
     pub nu: f64,
     /// Density ρ [kg/m³].
     pub rho: f64,
-    /// Elements along x (default 10, the seed's Example 2 mesh).
+    /// Elements along x (default 10, the seed's Example 2 mesh): one number
+    /// for the whole deck, split between the spans in proportion to their
+    /// lengths (each share must be a whole number), or one number per span.
     #[serde(default = "default_plate_elements_x")]
-    pub elements_x: usize,
+    pub elements_x: ElementsX,
     /// Elements along y (default 4).
     #[serde(default = "default_plate_elements_y")]
     pub elements_y: usize,
@@ -427,8 +454,30 @@ pub struct PlateBridgeConfig {
     pub damping: Option<DampingConfig>,
 }
 
-fn default_plate_elements_x() -> usize {
-    10
+fn default_plate_elements_x() -> ElementsX {
+    ElementsX::Total(10)
+}
+
+/// `elements_x = 20` (whole deck) or `elements_x = [5, 6, 5]` (per span).
+#[derive(Clone, Debug, Deserialize, PartialEq, Eq)]
+#[serde(untagged)]
+pub enum ElementsX {
+    /// Elements along the whole deck, shared in proportion to span lengths.
+    Total(usize),
+    /// Elements along x in each span.
+    PerSpan(Vec<usize>),
+}
+
+/// `continuity` of a multi-span plate deck.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Continuity {
+    /// One plate continuous over the piers (line supports w = 0).
+    #[default]
+    Continuous,
+    /// Independent spans, each simply supported at both ends (the
+    /// Senneterre layout): no moment crosses a pier.
+    SimpleSpans,
 }
 
 fn default_plate_elements_y() -> usize {
@@ -501,4 +550,44 @@ pub struct Car7DofParams {
     pub kt: [f64; 4],
     #[serde(default)]
     pub ct: [f64; 4],
+}
+
+/// One axle of `type = "truck-3d"`: a rigid beam in bounce and roll with a
+/// wheel at each end, hung from the body by a spring/damper at each side.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truck3dAxleParams {
+    /// Distance ahead of the body's centre of mass \[m\] (negative behind).
+    pub offset: f64,
+    /// Unsprung mass of the whole axle \[kg\].
+    pub mass: f64,
+    /// Roll inertia of the axle \[kg m²\].
+    pub roll_inertia: f64,
+    /// Wheel track: lateral distance between the two tyres \[m\].
+    pub track: f64,
+    /// Lateral distance between the two suspension springs \[m\] (default: `track`).
+    #[serde(default)]
+    pub spring_track: Option<f64>,
+    /// Suspension stiffness \[N/m\] and damping \[N s/m\], per side.
+    pub ks: f64,
+    #[serde(default)]
+    pub cs: f64,
+    /// Tyre stiffness \[N/m\] and damping \[N s/m\], per wheel.
+    pub kt: f64,
+    #[serde(default)]
+    pub ct: f64,
+}
+
+/// `type = "truck-3d"`: body in bounce, pitch and roll on axles in bounce
+/// and roll (see [`crate::model::vehicle::Truck3d`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truck3dParams {
+    /// Sprung mass \[kg\].
+    pub body_mass: f64,
+    /// Body pitch and roll inertia \[kg m²\].
+    pub pitch_inertia: f64,
+    pub roll_inertia: f64,
+    /// Axles, front first.
+    pub axles: Vec<Truck3dAxleParams>,
 }

@@ -330,6 +330,16 @@ impl RoughnessSpec {
         }
     }
 
+    /// The same spectrum and band with another phase seed (`None` stays `None`).
+    pub fn with_seed(&self, seed: u64) -> Self {
+        let mut out = self.clone();
+        match &mut out {
+            RoughnessSpec::None => {}
+            RoughnessSpec::Psd { seed: s, .. } | RoughnessSpec::Iso { seed: s, .. } => *s = seed,
+        }
+        out
+    }
+
     /// Checks that every field is physical: A_r finite and ≥ 0, n_min finite and
     /// > 0, n_max finite and > n_min. Names the first offending field.
     pub fn validate(&self) -> Result<(), RoughnessError> {
@@ -504,6 +514,35 @@ impl RoughnessSeries {
         self.period
     }
 
+    /// The series of a parallel track with coherence `tracks.coherence(n)`
+    /// to this one ([`Tracks::Coherent`]): the same n_k and a_k, phases
+    /// φ_k + δ_k with δ_k = Δ_k (2u_k − 1), u_k drawn like the phases from
+    /// `ChaCha8Rng::seed_from_u64(seed)` for k = 1, 2, … and Δ_k from
+    /// sin Δ_k / Δ_k = γ(n_k).
+    pub fn coherent_partner(&self, seed: u64, tracks: Tracks) -> RoughnessSeries {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // Skip the draws of the harmonics below the band, as `new` does.
+        for _ in 1..self.k_first {
+            rng.next_u64();
+        }
+        let harmonics = self
+            .harmonics
+            .iter()
+            .map(|h| {
+                let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+                let spread = phase_spread(tracks.coherence(h.n));
+                Harmonic {
+                    phase: h.phase + spread * (2.0 * u - 1.0),
+                    ..*h
+                }
+            })
+            .collect();
+        RoughnessSeries {
+            harmonics,
+            ..self.clone()
+        }
+    }
+
     /// Variance of r over one period, Σ a_k²/2 \[m²\].
     pub fn variance(&self) -> f64 {
         self.harmonics
@@ -528,6 +567,74 @@ impl RoughnessSeries {
     }
 }
 
+/// How the wheel tracks of a lane share the road profile (`[roughness]
+/// tracks = "same" | "independent" | "coherent"`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Tracks {
+    /// One profile r(x) under every wheel (the 2-D model's road).
+    #[default]
+    Same,
+    /// Two independent profiles of the same spectrum: the left track (wheels
+    /// at y ≥ lane centre) with the spec's seed, the right track (y < lane
+    /// centre) with [`track_seed`]`(seed, 1)`. Independent phases, so their
+    /// coherence is zero at every wavelength (a rough upper bound on the roll
+    /// excitation; measured roads are coherent at long wavelengths).
+    Independent,
+    /// The right track's harmonic k has the left one's amplitude and phase
+    /// plus a random offset δ_k, uniform in [−Δ_k, Δ_k] with
+    /// sin Δ_k / Δ_k = γ(n_k), so that E[cos δ_k] = γ(n_k): the expected
+    /// cross-spectrum is γ(n) S(n) while each track keeps exactly S(n). The
+    /// model coherence is γ(n) = exp(−n λ_c): wavelengths well above λ_c
+    /// move both tracks alike, well below it independently (λ_c = 0: the
+    /// same profile). A simple model of the measured trend, not a published fit.
+    Coherent {
+        /// Coherence length λ_c \[m\], ≥ 0 (of the order of the track width).
+        length: f64,
+    },
+}
+
+impl Tracks {
+    /// The model coherence γ(n) \[-\] between the tracks at n [cycle/m].
+    pub fn coherence(self, n: f64) -> f64 {
+        match self {
+            Tracks::Same => 1.0,
+            Tracks::Independent => 0.0,
+            Tracks::Coherent { length } => (-n * length).exp(),
+        }
+    }
+}
+
+/// The half-width Δ ∈ [0, π] with sin Δ / Δ = γ, γ ∈ [0, 1] (bisection;
+/// sin Δ / Δ falls monotonically from 1 at 0 to 0 at π).
+fn phase_spread(gamma: f64) -> f64 {
+    let gamma = gamma.clamp(0.0, 1.0);
+    let (mut lo, mut hi) = (0.0_f64, PI);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let sinc = if mid == 0.0 { 1.0 } else { mid.sin() / mid };
+        if sinc > gamma {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The phase seed of wheel track `k` (0 left, 1 right) of a road whose spec
+/// has seed `seed`: the seed itself for track 0 (so `independent`'s left
+/// track is `same`'s profile), else a SplitMix64 scramble of seed and k, so
+/// that nearby seeds give unrelated tracks.
+pub fn track_seed(seed: u64, k: u64) -> u64 {
+    if k == 0 {
+        return seed;
+    }
+    let mut z = seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// r and r' at one grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RoughnessSample {
@@ -543,6 +650,10 @@ pub struct RoughnessSample {
 /// samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoughnessProfile {
+    /// The right wheel track's own profile ([`Tracks::Independent`],
+    /// [`Tracks::Coherent`]); `None`
+    /// when every wheel reads this one.
+    right: Option<Box<RoughnessProfile>>,
     samples: Vec<RoughnessSample>,
     mask: usize,
     x_start: f64,
@@ -557,6 +668,7 @@ impl RoughnessProfile {
     /// The smooth deck: `eval` returns exactly (0, 0) everywhere; no samples.
     pub fn flat() -> Self {
         Self {
+            right: None,
             samples: Vec::new(),
             mask: 0,
             x_start: 0.0,
@@ -583,6 +695,70 @@ impl RoughnessProfile {
     ) -> Result<Self, RoughnessError> {
         let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
         Ok(Self::from_series(&series))
+    }
+
+    /// [`Self::generate`] with the wheel tracks of `tracks`: one profile, or
+    /// a left one (the spec's seed) and a right one, independent or partly
+    /// coherent ([`Tracks`], phases from [`track_seed`]`(seed, 1)`), read
+    /// through [`Self::eval_at`].
+    pub fn generate_tracks(
+        spec: &RoughnessSpec,
+        tracks: Tracks,
+        x_start: f64,
+        x_end: f64,
+        min_length: f64,
+    ) -> Result<Self, RoughnessError> {
+        let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
+        let mut left = Self::from_series(&series);
+        let Some(seed) = spec.seed() else {
+            return Ok(left);
+        };
+        let right = match tracks {
+            Tracks::Same => return Ok(left),
+            Tracks::Independent => Self::generate(
+                &spec.with_seed(track_seed(seed, 1)),
+                x_start,
+                x_end,
+                min_length,
+            )?,
+            Tracks::Coherent { length } => {
+                if !(length.is_finite() && length >= 0.0) {
+                    return Err(RoughnessError::InvalidField {
+                        field: "coherence_length",
+                        value: length,
+                        reason: "must be a finite length >= 0 [m]",
+                    });
+                }
+                Self::from_series(&series.coherent_partner(track_seed(seed, 1), tracks))
+            }
+        };
+        left.right = Some(Box::new(right));
+        Ok(left)
+    }
+
+    /// The profile of one wheel track: 0 left (this one), 1 right (its own
+    /// with independent or coherent tracks, else this one).
+    pub fn track(&self, k: usize) -> &RoughnessProfile {
+        match (k, &self.right) {
+            (1, Some(right)) => right,
+            _ => self,
+        }
+    }
+
+    /// Whether the two wheel tracks have independent profiles.
+    pub fn has_independent_tracks(&self) -> bool {
+        self.right.is_some()
+    }
+
+    /// (r \[m\], dr/dx [-]) at x \[m\] under a wheel `side` \[m\] from its
+    /// lane's centre line (y − lane; ≥ 0 the left track, < 0 the right one).
+    /// Same cost as [`Self::eval`]; allocates nothing.
+    #[inline]
+    pub fn eval_at(&self, x: f64, side: f64) -> (f64, f64) {
+        match &self.right {
+            Some(right) if side < 0.0 => right.eval(x),
+            _ => self.eval(x),
+        }
     }
 
     /// Samples a series over one period: N = the power of two ≥ 32 n_max L_c
@@ -634,6 +810,7 @@ impl RoughnessProfile {
         }
 
         let mut profile = Self {
+            right: None,
             samples,
             mask: len - 1,
             x_start: series.x_start,
