@@ -19,6 +19,7 @@ fn record(dir: &Path, name: &str, overrides: &[String]) -> PathBuf {
         output: &out,
         progress: false,
         interrupt: None,
+        rerun: None,
     };
     vbi::run::execute(&scenario, &loaded, &opts).expect("run");
     out

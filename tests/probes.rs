@@ -24,6 +24,7 @@ fn record(dir: &Path, config: &str, extra: &str, overrides: &[&str]) -> PathBuf 
         output: &out,
         progress: false,
         interrupt: None,
+        rerun: None,
     };
     vbi::run::execute(&scenario, &loaded, &opts).expect("run");
     out

@@ -57,6 +57,7 @@ fn the_shipped_config_runs_coupled_and_stays_physical() {
         output: &out,
         progress: false,
         interrupt: None,
+        rerun: None,
     };
     let outcome = vbi::run::execute(&sc, &loaded, &opts).expect("run");
     let s = &outcome.summary;
