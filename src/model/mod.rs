@@ -2,6 +2,7 @@
 //! Nothing here does I/O.
 
 pub mod beam;
+pub mod fem;
 mod hermite;
 pub mod modal;
 pub mod plate;
