@@ -2,6 +2,7 @@
 //! turned into a validated [`build::Scenario`].
 
 pub mod build;
+pub mod fem;
 pub mod load;
 pub mod plate;
 pub mod schema;

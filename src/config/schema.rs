@@ -11,7 +11,8 @@ pub struct Config {
     #[serde(default)]
     pub name: Option<String>,
     /// The bridge, checked against its `type` in [`super::build`]:
-    /// [`BridgeConfig`] for `beam` (the default), [`PlateBridgeConfig`] for `plate`.
+    /// [`BridgeConfig`] for `beam` (the default), [`PlateBridgeConfig`] for `plate`,
+    /// [`super::fem::ShellBridgeConfig`] for `shell`, [`super::fem::GirderBridgeConfig`] for `girder`.
     pub bridge: toml::Table,
     /// One table per vehicle (`[[vehicles]]`); each is checked against its `type`.
     pub vehicles: Vec<toml::Table>,

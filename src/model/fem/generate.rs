@@ -4,7 +4,7 @@
 //! z = 0, x ∈ [0, L] along the bridge, y ∈ [−b/2, b/2] across; deck nodes are
 //! numbered row by row, `node = iy (nx + 1) + ix`.
 
-use super::dof::{RX, RY, RZ, U, V, W};
+use super::dof::{RX, RY, U, V, W};
 use super::{FemDeck, FemError, FemMesh, FemModel, FrameSection, ShellSection};
 use crate::model::plate::{EdgeSupport, PlateEdges};
 
@@ -134,7 +134,9 @@ pub struct GirderLayout {
 /// element joined to the deck nodes above it by rigid offsets (0, 0, −d),
 /// so that composite action follows from the kinematics. Bearings at every
 /// span end under each girder (at the deck node): w and v held everywhere,
-/// u at x = 0 under the first girder (pinned there, rollers elsewhere);
+/// u at x = 0 under every girder (a fixed abutment there, sliding bearings
+/// elsewhere; holding u under one girder only would react the deck's
+/// longitudinal inertia eccentrically and break the lateral symmetry);
 /// with a single girder also θx (a fork bearing holding the torsion).
 /// Spans are continuous over the intermediate bearings.
 pub fn girder_bridge(layout: &GirderLayout) -> Result<FemBridge, FemError> {
@@ -204,12 +206,12 @@ pub fn girder_bridge(layout: &GirderLayout) -> Result<FemBridge, FemError> {
             mesh.add_frame([n0, n0 + 1], l.girder, [e, e], [0.0, 0.0, 1.0])?;
         }
     }
-    for (g, &j) in rows.iter().enumerate() {
+    for &j in &rows {
         for (s, &ix) in stations.iter().enumerate() {
             let node = j * cols + ix;
             mesh.fix(node, W);
             mesh.fix(node, V);
-            if g == 0 && s == 0 {
+            if s == 0 {
                 mesh.fix(node, U);
             }
             if rows.len() == 1 {
@@ -217,8 +219,6 @@ pub fn girder_bridge(layout: &GirderLayout) -> Result<FemBridge, FemError> {
             }
         }
     }
-    // θz and θy of the deck stay free: the rigid links carry them into the girders.
-    let _ = (RY, RZ);
     let model = FemModel::new(mesh)?;
     let deck = FemDeck::new(&model, 0.0)?;
     Ok(FemBridge { model, deck })

@@ -34,7 +34,7 @@ pub const NODE_DOFS: usize = 6;
 /// Dof names in node order.
 pub const DOF_NAMES: [&str; NODE_DOFS] = ["u", "v", "w", "θx", "θy", "θz"];
 /// Largest free-dof count solved by the dense eigen reduction; above, sparse Lanczos.
-pub const DENSE_LIMIT: usize = 3000;
+pub const DENSE_LIMIT: usize = 1000;
 
 /// Node dof indices.
 pub mod dof {

@@ -1,0 +1,321 @@
+//! Config → model for the 3-D bridges of [`crate::model::fem`]:
+//! `[bridge] type = "shell"` (a rectangular flat-shell deck) and
+//! `type = "girder"` (a shell deck on frame girders with rigid offsets,
+//! optionally continuous over several spans). Both end in the same place as
+//! the plate ([`super::plate`]): modes, the probe at the deck centre with its
+//! full-stiffness static influence, the traffic with its lateral wheel checks,
+//! roughness and the FE matrices for `uncoupled-full`.
+
+use serde::Deserialize;
+
+use super::build::{check_positive, modal_damping, roughness, vehicle_run, Model};
+use super::load::{ConfigError, LoadedConfig};
+use super::schema::{DampingConfig, PlateSupportsConfig};
+use crate::model::fem::{
+    girder_bridge, shell_deck, FemBridge, FrameSection, GirderLayout, ShellSection,
+};
+use crate::model::plate::PlateEdges;
+use crate::model::roughness::RoughnessProfile;
+use crate::model::ShapeSample;
+use crate::solver::probe::MidspanProbe;
+use crate::solver::problem::Problem;
+use crate::solver::uncoupled::FullModel;
+
+/// `[bridge] type = "shell"`: a rectangular deck of flat shells (ACM plate +
+/// Q6 membrane), x ∈ [0, L], y ∈ [−b/2, b/2], mid-plane z = 0.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellBridgeConfig {
+    /// `shell`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Length L along x [m].
+    pub length: f64,
+    /// Width b along y [m].
+    pub width: f64,
+    /// Thickness t [m].
+    pub thickness: f64,
+    /// Young's modulus E [Pa].
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Poisson's ratio ν [-].
+    pub nu: f64,
+    /// Density ρ [kg/m³].
+    pub rho: f64,
+    /// Elements along x (default 20).
+    #[serde(default = "default_nx")]
+    pub elements_x: usize,
+    /// Elements along y (default 8).
+    #[serde(default = "default_ny")]
+    pub elements_y: usize,
+    /// Number of modes r kept.
+    pub modes: usize,
+    /// Edge supports; default simply supported at x = 0 and x = L, free sides.
+    #[serde(default)]
+    pub supports: PlateSupportsConfig,
+    /// Probe point x [m]; default L/2.
+    #[serde(default)]
+    pub probe_x: Option<f64>,
+    /// Probe point y [m]; default 0.
+    #[serde(default)]
+    pub probe_y: Option<f64>,
+    /// Modal damping; absent means undamped.
+    #[serde(default)]
+    pub damping: Option<DampingConfig>,
+}
+
+fn default_nx() -> usize {
+    20
+}
+
+fn default_ny() -> usize {
+    8
+}
+
+/// `[bridge.deck]` of a girder bridge: the slab.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeckSlabConfig {
+    /// Thickness t [m].
+    pub thickness: f64,
+    /// Young's modulus E [Pa].
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Poisson's ratio ν [-].
+    pub nu: f64,
+    /// Density ρ [kg/m³].
+    pub rho: f64,
+}
+
+/// `[bridge.girders]`: k identical girders under the deck.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GirdersConfig {
+    /// Lateral positions y [m], each on a deck node line.
+    pub y: Vec<f64>,
+    /// Deck mid-plane to girder centroid, downwards, d [m] (rigid links).
+    pub offset: f64,
+    /// Young's modulus E [Pa].
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Shear modulus G [Pa].
+    #[serde(rename = "G")]
+    pub g: f64,
+    /// Area A [m²].
+    #[serde(rename = "A")]
+    pub area: f64,
+    /// Second moment for vertical bending I_y [m⁴].
+    #[serde(rename = "Iy")]
+    pub iy: f64,
+    /// Second moment for lateral bending I_z [m⁴].
+    #[serde(rename = "Iz")]
+    pub iz: f64,
+    /// Saint-Venant torsion constant J [m⁴].
+    #[serde(rename = "J")]
+    pub j: f64,
+    /// Density ρ [kg/m³].
+    pub rho: f64,
+}
+
+/// `[bridge] type = "girder"`: a shell deck on frame girders (the seed's
+/// "two-beam mixed bridge", section 4.3), continuous over `spans`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GirderBridgeConfig {
+    /// `girder`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Span lengths [m], left to right; bearings at every span end.
+    pub spans: Vec<f64>,
+    /// Deck width b [m].
+    pub width: f64,
+    /// Deck elements along x per span (default 20).
+    #[serde(default = "default_nx")]
+    pub elements_per_span: usize,
+    /// Deck elements across (default 8); girders must sit on node lines.
+    #[serde(default = "default_ny")]
+    pub elements_y: usize,
+    /// Number of modes r kept.
+    pub modes: usize,
+    /// The slab.
+    pub deck: DeckSlabConfig,
+    /// The girders.
+    pub girders: GirdersConfig,
+    /// Probe point x [m]; default the middle of the first span.
+    #[serde(default)]
+    pub probe_x: Option<f64>,
+    /// Probe point y [m]; default 0.
+    #[serde(default)]
+    pub probe_y: Option<f64>,
+    /// Modal damping; absent means undamped.
+    #[serde(default)]
+    pub damping: Option<DampingConfig>,
+}
+
+/// Builds the model of a config whose `bridge.type` is `shell` or `girder`.
+pub(super) fn build_fem_model(cfg: &LoadedConfig, kind: &str) -> Result<Model, ConfigError> {
+    let table = cfg.config.bridge.clone();
+    let bridge_err = |e: crate::model::fem::FemError| cfg.key_error("bridge", e.to_string());
+    if kind == "shell" {
+        let b: ShellBridgeConfig = cfg.parse_table("bridge", table)?;
+        for (key, v) in [
+            ("bridge.length", b.length),
+            ("bridge.width", b.width),
+            ("bridge.thickness", b.thickness),
+            ("bridge.E", b.e),
+            ("bridge.rho", b.rho),
+        ] {
+            check_positive(cfg, key, v)?;
+        }
+        let s = b.supports;
+        let bridge = shell_deck(
+            b.length,
+            b.width,
+            b.elements_x,
+            b.elements_y,
+            ShellSection {
+                e: b.e,
+                nu: b.nu,
+                thickness: b.thickness,
+                density: b.rho,
+            },
+            PlateEdges {
+                start: s.start,
+                end: s.end,
+                left: s.left,
+                right: s.right,
+            },
+        )
+        .map_err(bridge_err)?;
+        let probe = (b.probe_x.unwrap_or(0.5 * b.length), b.probe_y.unwrap_or(0.0));
+        finish(cfg, bridge, b.modes, b.damping.as_ref(), probe)
+    } else {
+        let b: GirderBridgeConfig = cfg.parse_table("bridge", table)?;
+        let (d, g) = (b.deck, &b.girders);
+        for (key, v) in [
+            ("bridge.width", b.width),
+            ("bridge.deck.thickness", d.thickness),
+            ("bridge.deck.E", d.e),
+            ("bridge.deck.rho", d.rho),
+            ("bridge.girders.E", g.e),
+            ("bridge.girders.G", g.g),
+            ("bridge.girders.A", g.area),
+            ("bridge.girders.Iy", g.iy),
+            ("bridge.girders.Iz", g.iz),
+            ("bridge.girders.J", g.j),
+            ("bridge.girders.rho", g.rho),
+        ] {
+            check_positive(cfg, key, v)?;
+        }
+        for (i, s) in b.spans.iter().enumerate() {
+            check_positive(cfg, &format!("bridge.spans.{i}"), *s)?;
+        }
+        let layout = GirderLayout {
+            spans: b.spans.clone(),
+            width: b.width,
+            elements_per_span: b.elements_per_span,
+            elements_y: b.elements_y,
+            deck: ShellSection {
+                e: d.e,
+                nu: d.nu,
+                thickness: d.thickness,
+                density: d.rho,
+            },
+            girders_y: g.y.clone(),
+            girder: FrameSection {
+                e: g.e,
+                g: g.g,
+                area: g.area,
+                iy: g.iy,
+                iz: g.iz,
+                j: g.j,
+                density: g.rho,
+            },
+            offset: g.offset,
+        };
+        let bridge = girder_bridge(&layout).map_err(bridge_err)?;
+        let first = b.spans.first().copied().unwrap_or(0.0);
+        let probe = (b.probe_x.unwrap_or(0.5 * first), b.probe_y.unwrap_or(0.0));
+        finish(cfg, bridge, b.modes, b.damping.as_ref(), probe)
+    }
+}
+
+/// Modes, probe, traffic and roughness of a generated 3-D bridge.
+fn finish(
+    cfg: &LoadedConfig,
+    bridge: FemBridge,
+    modes: usize,
+    damping: Option<&DampingConfig>,
+    (probe_x, probe_y): (f64, f64),
+) -> Result<Model, ConfigError> {
+    let FemBridge { model, deck } = bridge;
+    let n_free = model.free_dof_count();
+    if modes == 0 || modes > n_free {
+        return Err(cfg.key_error(
+            "bridge.modes",
+            format!("{modes} modes requested; the model has {n_free} free dofs: choose 1..={n_free}"),
+        ));
+    }
+    let modal = model
+        .modes(modes)
+        .map_err(|e| cfg.key_error("bridge.modes", e.to_string()))?;
+    let (two_xi_omega, fe_damping) = modal_damping(cfg, damping, &modal)?;
+    let influence = deck
+        .static_influence(&model, probe_x, probe_y)
+        .map_err(|e| cfg.key_error("bridge.probe_x", e.to_string()))?;
+
+    if cfg.config.vehicles.is_empty() {
+        return Err(cfg.key_error("vehicles", "add at least one [[vehicles]] table"));
+    }
+    let range = crate::model::Deck::x_range(&deck);
+    let (y_lo, y_hi) = deck.y_range();
+    let t1 = 2.0 * std::f64::consts::PI / modal.omega()[0];
+    let mut traffic = Vec::with_capacity(cfg.config.vehicles.len());
+    for (i, table) in cfg.config.vehicles.iter().enumerate() {
+        let run = vehicle_run(cfg, i, table.clone(), range, t1)?;
+        for c in 0..run.vehicle.contacts.len() {
+            let y = run.contact_y(c);
+            if !(y_lo..=y_hi).contains(&y) {
+                return Err(cfg.key_error(
+                    &format!("vehicles.{i}.lane"),
+                    format!(
+                        "wheel {c} runs at y = {y} m, beside the deck (y ∈ [{y_lo}, {y_hi}] m): \
+                         move the lane towards the centre line"
+                    ),
+                ));
+            }
+        }
+        traffic.push(run);
+    }
+
+    let (k_triplets, m_triplets) = model.stiffness_and_mass_triplets();
+    let mut problem = Problem {
+        modal,
+        two_xi_omega,
+        deck: Box::new(deck.clone()),
+        roughness: RoughnessProfile::flat(),
+        traffic,
+        fe: Some(
+            FullModel::from_triplets(n_free, &k_triplets, &m_triplets, fe_damping)
+                .map_err(|e| cfg.key_error("bridge", e.to_string()))?,
+        ),
+    };
+    let crossing_time = problem.crossing_end_time();
+    problem.roughness = roughness(cfg, &problem, crossing_time, range)?;
+
+    let r = problem.mode_count();
+    let mut shape = ShapeSample::EMPTY;
+    let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
+    deck.shape_at_into(probe_x, probe_y, &mut shape);
+    problem
+        .modal
+        .contact_vector_into(&shape, &mut psi, &mut dpsi);
+    let probe = MidspanProbe {
+        x: probe_x,
+        y: probe_y,
+        psi,
+        influence: Box::new(move |x, y| influence.deflection_at(&deck, x, y)),
+        static_loads: problem.static_wheel_loads(),
+    };
+    Ok(Model::new(cfg, problem, probe, crossing_time))
+}
