@@ -60,7 +60,10 @@ fn uneven() -> vbi::model::fem::FemBridge {
 
 fn w(b: &vbi::model::fem::FemBridge, u: &[f64], x: f64, y: f64) -> (f64, f64) {
     let mut s = ShapeSample::EMPTY;
-    assert!(b.deck.shape_at_into(x, y, &mut s), "({x}, {y}) off the deck");
+    assert!(
+        b.deck.shape_at_into(x, y, &mut s),
+        "({x}, {y}) off the deck"
+    );
     let v = (0..s.len).map(|k| s.n[k] * u[s.dof[k]]).sum();
     let d = (0..s.len).map(|k| s.dn_dx[k] * u[s.dof[k]]).sum();
     (v, d)
@@ -82,7 +85,10 @@ fn lookup_continuity_slopes_and_reciprocity() {
     // across x-edges at x = 3, 6, … 30, 32, … and y-edges at y = −2, 0, 2.
     let mut worst: f64 = 0.0;
     let eps = 1e-9;
-    for x in (1..10).map(|i| 3.0 * i as f64).chain((0..10).map(|i| 30.0 + 2.0 * i as f64)) {
+    for x in (1..10)
+        .map(|i| 3.0 * i as f64)
+        .chain((0..10).map(|i| 30.0 + 2.0 * i as f64))
+    {
         for y in [-3.7, -1.1, 0.4, 2.9] {
             let (a, _) = w(&b, &u, x - eps, y);
             let (c, _) = w(&b, &u, x + eps, y);
@@ -105,14 +111,20 @@ fn lookup_continuity_slopes_and_reciprocity() {
         let h = 1e-5;
         let (_, d) = w(&b, &u, x, y);
         let fd = (w(&b, &u, x + h, y).0 - w(&b, &u, x - h, y).0) / (2.0 * h);
-        assert!((d - fd).abs() < 1e-7 * d.abs().max(1e-6), "({x}, {y}): {d} vs {fd}");
+        assert!(
+            (d - fd).abs() < 1e-7 * d.abs().max(1e-6),
+            "({x}, {y}): {d} vs {fd}"
+        );
     }
     // Maxwell–Betti: the deflection at P due to a unit load at Q equals that
     // at Q due to a unit load at P (K symmetric).
     let (p, q) = ((14.0, 1.0), (38.5, -2.5));
     let ip = b.deck.static_influence(&b.model, p.0, p.1).unwrap();
     let iq = b.deck.static_influence(&b.model, q.0, q.1).unwrap();
-    let (wpq, wqp) = (ip.deflection_at(&b.deck, q.0, q.1), iq.deflection_at(&b.deck, p.0, p.1));
+    let (wpq, wqp) = (
+        ip.deflection_at(&b.deck, q.0, q.1),
+        iq.deflection_at(&b.deck, p.0, p.1),
+    );
     println!("w(P | unit load at Q) = {wpq:.6e} m, w(Q | unit load at P) = {wqp:.6e} m");
     assert!((wpq - wqp).abs() < 1e-10 * wpq.abs(), "{wpq} vs {wqp}");
     // A load in the first span lifts the second (continuous girders).
@@ -123,10 +135,15 @@ fn lookup_continuity_slopes_and_reciprocity() {
     let mut acc = 0.0;
     for k in 0..10_000 {
         let x = 50.0 * k as f64 / 10_000.0;
-        b.deck.shape_at_into(x, -3.0 + 6.0 * ((k % 7) as f64 / 7.0), &mut s);
+        b.deck
+            .shape_at_into(x, -3.0 + 6.0 * ((k % 7) as f64 / 7.0), &mut s);
         acc += s.n[0];
     }
-    assert_eq!(ALLOCATIONS.with(Cell::get), before, "shape_at_into allocated");
+    assert_eq!(
+        ALLOCATIONS.with(Cell::get),
+        before,
+        "shape_at_into allocated"
+    );
     assert!(acc.is_finite());
 }
 
@@ -134,14 +151,22 @@ fn lookup_continuity_slopes_and_reciprocity() {
 fn shell_config_type_matches_the_bfs_plate_on_example2() {
     let (_, plate) = common::scenario("example2.toml", &[]);
     let (_, shell) = common::scenario("example2.toml", &["bridge.type=shell"]);
-    let (fp, fs) = (&plate.model.bridge_frequencies_hz, &shell.model.bridge_frequencies_hz);
+    let (fp, fs) = (
+        &plate.model.bridge_frequencies_hz,
+        &shell.model.bridge_frequencies_hz,
+    );
     println!("mode   plate (BFS) [Hz]   shell (ACM+Q6) [Hz]");
     for j in 0..6 {
         println!("{:>4} {:>18.5} {:>20.5}", j + 1, fp[j], fs[j]);
     }
     // Both 10 × 4 meshes are within 1.2e-4 of Lévy's 0.52491 Hz (BFS from
     // above, ACM measured +1.1e-4), so within 2e-4 of each other.
-    assert!((fs[0] - fp[0]).abs() < 2e-4 * fp[0], "{} vs {}", fs[0], fp[0]);
+    assert!(
+        (fs[0] - fp[0]).abs() < 2e-4 * fp[0],
+        "{} vs {}",
+        fs[0],
+        fp[0]
+    );
     let hp = vbi::run::midspan_history(&plate).unwrap().peaks;
     let hs = vbi::run::midspan_history(&shell).unwrap().peaks;
     println!(

@@ -53,8 +53,18 @@ fn rigid(p: [[f64; 3]; 2], m: usize) -> DVector<f64> {
 fn free_element_has_six_rigid_body_modes_with_and_without_offsets() {
     let cases = [
         ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0; 3], [0.0; 3]),
-        ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 0.0, -1.2], [0.0, 0.0, -1.2]),
-        ([1.0, -2.0, 0.5], [4.0, 2.0, 1.5], [0.3, -0.2, -1.0], [-0.1, 0.4, -0.7]),
+        (
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [0.0, 0.0, -1.2],
+            [0.0, 0.0, -1.2],
+        ),
+        (
+            [1.0, -2.0, 0.5],
+            [4.0, 2.0, 1.5],
+            [0.3, -0.2, -1.0],
+            [-0.1, 0.4, -0.7],
+        ),
     ];
     for (a, b, ea, eb) in cases {
         let el = FrameElement::new(a, b, ea, eb, [0.0, 0.0, 1.0]).unwrap();
@@ -64,14 +74,21 @@ fn free_element_has_six_rigid_body_modes_with_and_without_offsets() {
         ev.sort_by(f64::total_cmp);
         let max = ev[FRAME_DOFS - 1];
         let zeros = ev.iter().filter(|v| v.abs() <= 1e-12 * max).count();
-        println!("offsets {ea:?} {eb:?}: smallest |λ|/max {:.1e}, 7th {:.1e}", ev[5].abs() / max, ev[6] / max);
+        println!(
+            "offsets {ea:?} {eb:?}: smallest |λ|/max {:.1e}, 7th {:.1e}",
+            ev[5].abs() / max,
+            ev[6] / max
+        );
         // The softest deformation (torsion GJ/L against axial EA/L) is
         // ~1e-6 of the largest here; rounding is 1e-16.
         assert_eq!(zeros, 6, "{ev:?}");
         for m in 0..6 {
             let r = rigid([a, b], m);
             let e = (r.transpose() * &k * &r)[0];
-            assert!(e.abs() <= 1e-12 * max * r.norm_squared(), "motion {m}: {e:e}");
+            assert!(
+                e.abs() <= 1e-12 * max * r.norm_squared(),
+                "motion {m}: {e:e}"
+            );
         }
         let mf = el.mass(&STEEL);
         let mm = DMatrix::from_fn(FRAME_DOFS, FRAME_DOFS, |i, j| mf[i][j]);
@@ -105,10 +122,13 @@ fn cantilever_tip_deflection_and_torsion_are_exact() {
     for offset in [0.0, 1.5] {
         let mut mesh = FemMesh::new();
         let n = 3;
-        let nodes: Vec<usize> = (0..=n).map(|i| mesh.add_node([l * i as f64 / n as f64, 0.0, 0.0])).collect();
+        let nodes: Vec<usize> = (0..=n)
+            .map(|i| mesh.add_node([l * i as f64 / n as f64, 0.0, 0.0]))
+            .collect();
         let e = [0.0, 0.0, -offset];
         for i in 0..n {
-            mesh.add_frame([nodes[i], nodes[i + 1]], STEEL, [e, e], [0.0, 0.0, 1.0]).unwrap();
+            mesh.add_frame([nodes[i], nodes[i + 1]], STEEL, [e, e], [0.0, 0.0, 1.0])
+                .unwrap();
         }
         for d in 0..6 {
             mesh.fix(nodes[0], d);
@@ -121,8 +141,8 @@ fn cantilever_tip_deflection_and_torsion_are_exact() {
         let w_exact = -p * l.powi(3) / (3.0 * STEEL.e * STEEL.iy);
         let v_exact = p * l.powi(3) / (3.0 * STEEL.e * STEEL.iz);
         let ry_exact = p * l * l / (2.0 * STEEL.e * STEEL.iy); // θy = −w′ > 0 for w′ < 0
-        // With a vertical offset d the lateral load acts d above the member's
-        // axis: extra torque −P d about x (load +y at height +d over the axis).
+                                                               // With a vertical offset d the lateral load acts d above the member's
+                                                               // axis: extra torque −P d about x (load +y at height +d over the axis).
         let tx = t - p * offset;
         let rx_exact = tx * l / (STEEL.g * STEEL.j);
         let v_node = v_exact - rx_exact * offset; // node v = member v − θx·(−d)·(−1)
@@ -140,7 +160,11 @@ fn cantilever_tip_deflection_and_torsion_are_exact() {
         assert!(rel(at(V), v_node) < 1e-10, "v {} vs {v_node}", at(V));
         // The node sits d above the member axis: it moves u = d θy as the section rotates.
         let u_exact = offset * ry_exact;
-        assert!((at(U) - u_exact).abs() < 1e-10 * ry_exact * l, "u {} vs {u_exact}", at(U));
+        assert!(
+            (at(U) - u_exact).abs() < 1e-10 * ry_exact * l,
+            "u {} vs {u_exact}",
+            at(U)
+        );
         let _ = RZ;
     }
 }
@@ -149,9 +173,17 @@ fn cantilever_tip_deflection_and_torsion_are_exact() {
 fn simply_supported_frame_frequencies_match_closed_form_and_beam_model() {
     let (l, ne) = (30.0, 12);
     let mut mesh = FemMesh::new();
-    let nodes: Vec<usize> = (0..=ne).map(|i| mesh.add_node([l * i as f64 / ne as f64, 0.0, 0.0])).collect();
+    let nodes: Vec<usize> = (0..=ne)
+        .map(|i| mesh.add_node([l * i as f64 / ne as f64, 0.0, 0.0]))
+        .collect();
     for i in 0..ne {
-        mesh.add_frame([nodes[i], nodes[i + 1]], STEEL, [[0.0; 3]; 2], [0.0, 0.0, 1.0]).unwrap();
+        mesh.add_frame(
+            [nodes[i], nodes[i + 1]],
+            STEEL,
+            [[0.0; 3]; 2],
+            [0.0, 0.0, 1.0],
+        )
+        .unwrap();
     }
     for d in [U, V, W, RX] {
         mesh.fix(nodes[0], d);
@@ -208,6 +240,9 @@ fn simply_supported_frame_frequencies_match_closed_form_and_beam_model() {
         // of it while nπh/L < 1.1 (n ≤ 4 here).
         let lead = (n as f64 * PI / ne as f64).powi(4) / 1440.0;
         println!("   leading-term estimate {lead:.2e}, ratio {:.4}", e / lead);
-        assert!(e > 0.0 && (e / lead - 1.0).abs() < 0.1, "mode {n}: {e:e} vs {lead:e}");
+        assert!(
+            e > 0.0 && (e / lead - 1.0).abs() < 0.1,
+            "mode {n}: {e:e} vs {lead:e}"
+        );
     }
 }

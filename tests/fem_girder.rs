@@ -58,7 +58,9 @@ fn composite(l: &GirderLayout) -> (f64, f64, f64) {
 fn w_at(b: &FemBridge, basis: &vbi::model::modal::ModalBasis, j: usize, x: f64, y: f64) -> f64 {
     let mut s = ShapeSample::EMPTY;
     assert!(b.deck.shape_at_into(x, y, &mut s));
-    (0..s.len).map(|k| s.n[k] * basis.phi_row(s.dof[k])[j]).sum()
+    (0..s.len)
+        .map(|k| s.n[k] * basis.phi_row(s.dof[k])[j])
+        .sum()
 }
 
 #[test]
@@ -84,7 +86,10 @@ fn composite_bending_frequency_and_a_torsion_mode() {
         let sym = (wl - wr).abs() / (wl.abs() + wr.abs()).max(1e-300);
         let anti = (wl + wr).abs() / (wl.abs() + wr.abs()).max(1e-300);
         kinds.push((sym, anti, wl));
-        println!("mode {}: w(L/2, +3) = {wl:+.3e}, w(L/2, −3) = {wr:+.3e}", j + 1);
+        println!(
+            "mode {}: w(L/2, +3) = {wl:+.3e}, w(L/2, −3) = {wr:+.3e}",
+            j + 1
+        );
     }
     let e = (f[0] - f_closed) / f_closed;
     println!(
@@ -117,12 +122,20 @@ fn two_equal_continuous_spans_keep_the_simple_span_frequency() {
     one.elements_per_span = 20;
     let mut two = layout(vec![30.0, 30.0]);
     two.elements_per_span = 20;
-    let f1 = girder_bridge(&one).unwrap().model.modes(1).unwrap().frequencies_hz()[0];
+    let f1 = girder_bridge(&one)
+        .unwrap()
+        .model
+        .modes(1)
+        .unwrap()
+        .frequencies_hz()[0];
     let b2 = girder_bridge(&two).unwrap();
     let basis = b2.model.modes(2).unwrap();
     let f2 = basis.frequencies_hz();
     let anti = w_at(&b2, &basis, 0, 15.0, 0.0) + w_at(&b2, &basis, 0, 45.0, 0.0);
-    println!("simple span f1 = {f1:.4} Hz; two spans f1 = {:.4}, f2 = {:.4} Hz", f2[0], f2[1]);
+    println!(
+        "simple span f1 = {f1:.4} Hz; two spans f1 = {:.4}, f2 = {:.4} Hz",
+        f2[0], f2[1]
+    );
     // Mode 1 of the two spans is antisymmetric about the pier, up to the
     // fixed abutment at x = 0 (u held there, free at x = 2L), which the
     // mirror image does not share: the deck's longitudinal inertia, reacted

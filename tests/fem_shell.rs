@@ -67,7 +67,10 @@ fn free_element_has_exactly_six_zero_energy_modes() {
     let mut ev: Vec<f64> = k.clone().symmetric_eigenvalues().iter().copied().collect();
     ev.sort_by(f64::total_cmp);
     let max = ev[SHELL_DOFS - 1];
-    println!("shell eigenvalues / max: {:?}", ev.iter().map(|v| v / max).collect::<Vec<_>>());
+    println!(
+        "shell eigenvalues / max: {:?}",
+        ev.iter().map(|v| v / max).collect::<Vec<_>>()
+    );
     // Zero to rounding (1e-12 of the largest) for the six rigid motions; the
     // smallest deformation mode (the drilling penalty, α = 1e-3) is ~1e-6.
     let zeros = ev.iter().filter(|v| v.abs() <= 1e-12 * max).count();
@@ -76,14 +79,20 @@ fn free_element_has_exactly_six_zero_energy_modes() {
     // And they are the rigid motions: zero strain energy, rigid rotations included.
     for (m, r) in rigid_motions(a, b).iter().enumerate() {
         let energy = (r.transpose() * &k * r)[0];
-        assert!(energy.abs() <= 1e-12 * max * r.norm_squared(), "motion {m}: {energy}");
+        assert!(
+            energy.abs() <= 1e-12 * max * r.norm_squared(),
+            "motion {m}: {energy}"
+        );
     }
     // Consistent mass: the rigid translations carry the element mass ρtab.
     let m = dmat(&el.mass(&SECTION));
     let mass = SECTION.density * SECTION.thickness * a * b;
     for (d, r) in rigid_motions(a, b).iter().take(3).enumerate() {
         let got = (r.transpose() * &m * r)[0];
-        assert!((got - mass).abs() <= 1e-12 * mass, "dir {d}: {got} vs {mass}");
+        assert!(
+            (got - mass).abs() <= 1e-12 * mass,
+            "dir {d}: {got} vs {mass}"
+        );
     }
     let mev = m.symmetric_eigenvalues();
     assert!(mev.min() > 0.0, "M not positive definite: {}", mev.min());
@@ -113,7 +122,9 @@ fn patch(xs: &[f64], ys: &[f64]) -> (DMatrix<f64>, Vec<(f64, f64)>) {
         for ix in 0..xs.len() {
             let n0 = iy * cols + ix;
             let nodes = [n0, n0 + 1, n0 + cols + 1, n0 + cols];
-            let ke = ShellElement::new(xs[ix], ys[iy]).unwrap().stiffness(&SECTION);
+            let ke = ShellElement::new(xs[ix], ys[iy])
+                .unwrap()
+                .stiffness(&SECTION);
             for a in 0..SHELL_DOFS {
                 for b in 0..SHELL_DOFS {
                     let ga = NODE_DOFS * nodes[a / NODE_DOFS] + a % NODE_DOFS;
@@ -184,7 +195,11 @@ fn patch_tests_constant_strain_and_constant_curvature() {
     let res = &k * &u_exact;
     let scale = k.abs().max() * u_exact.abs().max();
     for &g in &free {
-        assert!(res[g].abs() < 1e-12 * scale, "residual at {g}: {:e}", res[g] / scale);
+        assert!(
+            res[g].abs() < 1e-12 * scale,
+            "residual at {g}: {:e}",
+            res[g] / scale
+        );
     }
 }
 
@@ -293,7 +308,10 @@ fn bending_omegas(nx: usize, ny: usize, r: usize) -> Vec<f64> {
 #[test]
 fn shell_deck_frequencies_converge_to_levy() {
     let meshes = [(10, 4), (20, 8), (40, 16)];
-    let modes: Vec<Vec<f64>> = meshes.iter().map(|&(nx, ny)| bending_omegas(nx, ny, 20)).collect();
+    let modes: Vec<Vec<f64>> = meshes
+        .iter()
+        .map(|&(nx, ny)| bending_omegas(nx, ny, 20))
+        .collect();
     let count = 8;
     for m in &modes {
         assert!(m.len() >= count, "only {} bending modes", m.len());
@@ -316,7 +334,11 @@ fn shell_deck_frequencies_converge_to_levy() {
         );
         // ACM is non-conforming: not a bound, but convergent at O(h²) in
         // the eigenvalues (the curvature error is O(h)).
-        assert!(e[2].abs() < e[1].abs() && e[1].abs() < e[0].abs(), "mode {}: {e:?}", j + 1);
+        assert!(
+            e[2].abs() < e[1].abs() && e[1].abs() < e[0].abs(),
+            "mode {}: {e:?}",
+            j + 1
+        );
         assert!((1.7..2.5).contains(&p), "mode {}: order {p}", j + 1);
         // The finest mesh (h = 2 × 0.5 m) within 0.5 %.
         assert!(e[2].abs() < 5e-3, "mode {}: {}", j + 1, e[2]);
@@ -332,7 +354,9 @@ fn assembled_matrices_spd_and_mechanisms_named() {
     let mut asym: f64 = 0.0;
     for i in 0..n {
         for j in 0..n {
-            asym = asym.max((k[(i, j)] - k[(j, i)]).abs()).max((m[(i, j)] - m[(j, i)]).abs());
+            asym = asym
+                .max((k[(i, j)] - k[(j, i)]).abs())
+                .max((m[(i, j)] - m[(j, i)]).abs());
         }
     }
     assert_eq!(asym, 0.0, "K and M are assembled symmetric exactly");

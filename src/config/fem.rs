@@ -187,7 +187,10 @@ pub(super) fn build_fem_model(cfg: &LoadedConfig, kind: &str) -> Result<Model, C
             },
         )
         .map_err(bridge_err)?;
-        let probe = (b.probe_x.unwrap_or(0.5 * b.length), b.probe_y.unwrap_or(0.0));
+        let probe = (
+            b.probe_x.unwrap_or(0.5 * b.length),
+            b.probe_y.unwrap_or(0.0),
+        );
         finish(cfg, bridge, b.modes, b.damping.as_ref(), probe)
     } else {
         let b: GirderBridgeConfig = cfg.parse_table("bridge", table)?;
@@ -253,7 +256,9 @@ fn finish(
     if modes == 0 || modes > n_free {
         return Err(cfg.key_error(
             "bridge.modes",
-            format!("{modes} modes requested; the model has {n_free} free dofs: choose 1..={n_free}"),
+            format!(
+                "{modes} modes requested; the model has {n_free} free dofs: choose 1..={n_free}"
+            ),
         ));
     }
     let modal = model

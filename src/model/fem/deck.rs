@@ -55,9 +55,9 @@ impl FemDeck {
                 continue;
             };
             let p0 = model.node(nodes[0]);
-            let flat = nodes
-                .iter()
-                .all(|&n| (model.node(n)[2] - z_deck).abs() <= GEOMETRY_TOL * element.a.max(element.b));
+            let flat = nodes.iter().all(|&n| {
+                (model.node(n)[2] - z_deck).abs() <= GEOMETRY_TOL * element.a.max(element.b)
+            });
             let aligned = rot[0] == [1.0, 0.0, 0.0] && rot[1] == [0.0, 1.0, 0.0];
             if !(flat && aligned) {
                 continue;
@@ -76,7 +76,9 @@ impl FemDeck {
         if cells.is_empty() {
             return Err(FemError::Layout {
                 key: "deck",
-                reason: format!("no shell lies in the plane z = {z_deck} m with axes along x and y"),
+                reason: format!(
+                    "no shell lies in the plane z = {z_deck} m with axes along x and y"
+                ),
             });
         }
         let fold = |f: &dyn Fn(&DeckCell) -> f64, init: f64, op: fn(f64, f64) -> f64| {
@@ -94,10 +96,14 @@ impl FemDeck {
         let hy = fold(&|c| c.element.b, f64::INFINITY, f64::min);
         let nbx = (((x_range.1 - x_range.0) / hx).round() as usize).max(1);
         let nby = (((y_range.1 - y_range.0) / hy).round() as usize).max(1);
-        let size = ((x_range.1 - x_range.0) / nbx as f64, (y_range.1 - y_range.0) / nby as f64);
+        let size = (
+            (x_range.1 - x_range.0) / nbx as f64,
+            (y_range.1 - y_range.0) / nby as f64,
+        );
         // Each element goes into every bucket its (slightly grown) box touches.
         let mut lists = vec![Vec::new(); nbx * nby];
-        let bucket = |v: f64, o: f64, h: f64, n: usize| (((v - o) / h).floor().max(0.0) as usize).min(n - 1);
+        let bucket =
+            |v: f64, o: f64, h: f64, n: usize| (((v - o) / h).floor().max(0.0) as usize).min(n - 1);
         for (i, c) in cells.iter().enumerate() {
             let (ex, ey) = (GEOMETRY_TOL * c.element.a, GEOMETRY_TOL * c.element.b);
             let bx0 = bucket(c.x0 - ex, x_range.0, size.0, nbx);
@@ -192,7 +198,12 @@ impl FemDeck {
     /// sparse Cholesky solve `K u = N(probe)` on the full free-dof stiffness
     /// of `model`, so that by Maxwell–Betti `w(probe) = −N(load)ᵀ u` for a
     /// unit downward force anywhere on the deck.
-    pub fn static_influence(&self, model: &FemModel, x: f64, y: f64) -> Result<FemInfluence, FemError> {
+    pub fn static_influence(
+        &self,
+        model: &FemModel,
+        x: f64,
+        y: f64,
+    ) -> Result<FemInfluence, FemError> {
         let mut sample = ShapeSample::EMPTY;
         if !self.shape_at_into(x, y, &mut sample) {
             return Err(FemError::OffDeck { x, y });

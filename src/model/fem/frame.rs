@@ -89,7 +89,7 @@ impl FrameElement {
         let x = d / length;
         let upv = Vector3::from(up);
         let zr = upv - x * upv.dot(&x);
-        if !(zr.norm() > 1e-9 * upv.norm()) {
+        if zr.norm() <= 1e-9 * upv.norm() || !zr.norm().is_finite() {
             return Err(FrameElementError::Orientation {
                 up,
                 axis: [x[0], x[1], x[2]],
@@ -158,15 +158,15 @@ impl FrameElement {
 
     /// Global stiffness Tᵀ K_local T (12 × 12) on the two nodes' dofs.
     pub fn stiffness(&self, s: &FrameSection) -> FrameMatrix {
-        self.to_global(&self.local_stiffness(s))
+        self.rotated_to_global(&self.local_stiffness(s))
     }
 
     /// Global consistent mass Tᵀ M_local T (12 × 12) on the two nodes' dofs.
     pub fn mass(&self, s: &FrameSection) -> FrameMatrix {
-        self.to_global(&self.local_mass(s))
+        self.rotated_to_global(&self.local_mass(s))
     }
 
-    fn to_global(&self, local: &FrameMatrix) -> FrameMatrix {
+    fn rotated_to_global(&self, local: &FrameMatrix) -> FrameMatrix {
         let t = self.transformation();
         let kl = SMatrix::<f64, FRAME_DOFS, FRAME_DOFS>::from_fn(|i, j| local[i][j]);
         let kg = t.transpose() * kl * t;

@@ -77,21 +77,19 @@ pub fn shell_deck(
     let cols = nx + 1;
     let x_supported = edges.start != EdgeSupport::Free || edges.end != EdgeSupport::Free;
     let u_edge_start = edges.start != EdgeSupport::Free;
-    let mut hold = |node: usize, s: EdgeSupport, along_x_edge: bool, holds_normal: bool| {
-        match s {
-            EdgeSupport::Free => {}
-            EdgeSupport::Clamped => (0..6).for_each(|d| mesh.fix(node, d)),
-            EdgeSupport::Simple if along_x_edge => {
-                [W, RX, V].into_iter().for_each(|d| mesh.fix(node, d));
-                if holds_normal {
-                    mesh.fix(node, U);
-                }
+    let mut hold = |node: usize, s: EdgeSupport, along_x_edge: bool, holds_normal: bool| match s {
+        EdgeSupport::Free => {}
+        EdgeSupport::Clamped => (0..6).for_each(|d| mesh.fix(node, d)),
+        EdgeSupport::Simple if along_x_edge => {
+            [W, RX, V].into_iter().for_each(|d| mesh.fix(node, d));
+            if holds_normal {
+                mesh.fix(node, U);
             }
-            EdgeSupport::Simple => {
-                [W, RY, U].into_iter().for_each(|d| mesh.fix(node, d));
-                if holds_normal {
-                    mesh.fix(node, V);
-                }
+        }
+        EdgeSupport::Simple => {
+            [W, RY, U].into_iter().for_each(|d| mesh.fix(node, d));
+            if holds_normal {
+                mesh.fix(node, V);
             }
         }
     };
@@ -154,7 +152,10 @@ pub fn girder_bridge(layout: &GirderLayout) -> Result<FemBridge, FemError> {
     if !(l.offset.is_finite() && l.offset >= 0.0) {
         return Err(FemError::Layout {
             key: "offset",
-            reason: format!("{} m: the girder centroid offset below the deck must be ≥ 0", l.offset),
+            reason: format!(
+                "{} m: the girder centroid offset below the deck must be ≥ 0",
+                l.offset
+            ),
         });
     }
     if l.elements_per_span == 0 || l.elements_y == 0 {

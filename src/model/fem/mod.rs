@@ -110,7 +110,9 @@ pub enum FemError {
         motion: String,
     },
     /// A free dof has no stiffness at all (no element reaches it).
-    #[error("node {node} dof {dof} is free but no element gives it stiffness: fix it or connect it")]
+    #[error(
+        "node {node} dof {dof} is free but no element gives it stiffness: fix it or connect it"
+    )]
     Unrestrained {
         /// Node index.
         node: usize,
@@ -221,7 +223,11 @@ impl FemMesh {
 
     /// Adds a rectangular flat shell on `nodes` (counter-clockwise seen from
     /// its normal: local x along 0→1, local y along 0→3); returns its index.
-    pub fn add_shell(&mut self, nodes: [usize; 4], section: ShellSection) -> Result<usize, FemError> {
+    pub fn add_shell(
+        &mut self,
+        nodes: [usize; 4],
+        section: ShellSection,
+    ) -> Result<usize, FemError> {
         let element = self.shells.len();
         check_section(&section)?;
         let p: Vec<Vector3<f64>> = nodes
@@ -248,15 +254,19 @@ impl FemMesh {
             });
         }
         let (e1, e2) = (d1 / a, d3 / b);
-        let rotation = Matrix3::from_rows(&[
-            e1.transpose(),
-            e2.transpose(),
-            e1.cross(&e2).transpose(),
-        ]);
+        let rotation =
+            Matrix3::from_rows(&[e1.transpose(), e2.transpose(), e1.cross(&e2).transpose()]);
         let key = bits(
-            [a, b, section.e, section.nu, section.thickness, section.density]
-                .into_iter()
-                .chain(rotation.iter().copied()),
+            [
+                a,
+                b,
+                section.e,
+                section.nu,
+                section.thickness,
+                section.density,
+            ]
+            .into_iter()
+            .chain(rotation.iter().copied()),
         );
         let kind = match self.shell_index.get(&key) {
             Some(&k) => k,
@@ -392,7 +402,10 @@ impl FemModel {
     fn check_rigid_motions(&self) -> Result<(), FemError> {
         let nodes = &self.mesh.nodes;
         let count = nodes.len().max(1) as f64;
-        let c = nodes.iter().fold(Vector3::zeros(), |s, p| s + Vector3::from(*p)) / count;
+        let c = nodes
+            .iter()
+            .fold(Vector3::zeros(), |s, p| s + Vector3::from(*p))
+            / count;
         let size = nodes
             .iter()
             .map(|p| (Vector3::from(*p) - c).norm())
@@ -525,7 +538,8 @@ impl FemModel {
         }
         let mut t = SMatrix::<f64, 24, 24>::zeros();
         for b in 0..8 {
-            t.fixed_view_mut::<3, 3>(3 * b, 3 * b).copy_from(&s.rotation);
+            t.fixed_view_mut::<3, 3>(3 * b, 3 * b)
+                .copy_from(&s.rotation);
         }
         let rot = |l: &shell::ShellMatrix| {
             let lm = SMatrix::<f64, 24, 24>::from_fn(|i, j| l[i][j]);
@@ -615,12 +629,11 @@ impl FemModel {
         let n = self.free_dof_count();
         if n <= DENSE_LIMIT {
             let (k, _) = self.stiffness_and_mass();
-            return k
-                .llt(Side::Lower)
-                .map(|_| ())
-                .map_err(|LltError::NonPositivePivot { index }| FemError::NotPositiveDefinite {
+            return k.llt(Side::Lower).map(|_| ()).map_err(
+                |LltError::NonPositivePivot { index }| FemError::NotPositiveDefinite {
                     at: self.free.get(index).map(|&(node, d)| (node, DOF_NAMES[d])),
-                });
+                },
+            );
         }
         let (kt, _) = self.stiffness_and_mass_triplets();
         let k = sparse_from_triplets(n, &kt)?;

@@ -28,6 +28,9 @@
 //! spurious drilling modes sit at element shear-wave frequencies, far above
 //! the modes a bridge keeps, and M is positive definite for the dense solver.
 
+// Index loops mirror the quadrature sums and walk several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{SMatrix, SVector};
 
 /// Dofs per node: u, v, w, θx, θy, θz.
@@ -85,12 +88,90 @@ fn acm_basis(xi: f64, eta: f64) -> [[f64; 12]; 6] {
     let (x, y) = (xi, eta);
     let (x2, y2, x3, y3) = (x * x, y * y, x * x * x, y * y * y);
     [
-        [1.0, x, y, x2, x * y, y2, x3, x2 * y, x * y2, y3, x3 * y, x * y3],
-        [0.0, 1.0, 0.0, 2.0 * x, y, 0.0, 3.0 * x2, 2.0 * x * y, y2, 0.0, 3.0 * x2 * y, y3],
-        [0.0, 0.0, 1.0, 0.0, x, 2.0 * y, 0.0, x2, 2.0 * x * y, 3.0 * y2, x3, 3.0 * x * y2],
-        [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 6.0 * x, 2.0 * y, 0.0, 0.0, 6.0 * x * y, 0.0],
-        [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0 * x, 6.0 * y, 0.0, 6.0 * x * y],
-        [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 2.0 * x, 2.0 * y, 0.0, 3.0 * x2, 3.0 * y2],
+        [
+            1.0,
+            x,
+            y,
+            x2,
+            x * y,
+            y2,
+            x3,
+            x2 * y,
+            x * y2,
+            y3,
+            x3 * y,
+            x * y3,
+        ],
+        [
+            0.0,
+            1.0,
+            0.0,
+            2.0 * x,
+            y,
+            0.0,
+            3.0 * x2,
+            2.0 * x * y,
+            y2,
+            0.0,
+            3.0 * x2 * y,
+            y3,
+        ],
+        [
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            x,
+            2.0 * y,
+            0.0,
+            x2,
+            2.0 * x * y,
+            3.0 * y2,
+            x3,
+            3.0 * x * y2,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            2.0,
+            0.0,
+            0.0,
+            6.0 * x,
+            2.0 * y,
+            0.0,
+            0.0,
+            6.0 * x * y,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            2.0,
+            0.0,
+            0.0,
+            2.0 * x,
+            6.0 * y,
+            0.0,
+            6.0 * x * y,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            2.0 * x,
+            2.0 * y,
+            0.0,
+            3.0 * x2,
+            3.0 * y2,
+        ],
     ]
 }
 
@@ -138,7 +219,10 @@ impl ShellElement {
         }
         // C is the classical non-singular ACM interpolation matrix for any
         // a, b > 0; LU with partial pivoting inverts it to rounding.
-        let inv = c.lu().try_inverse().ok_or(ShellElementError::Sides { a, b })?;
+        let inv = c
+            .lu()
+            .try_inverse()
+            .ok_or(ShellElementError::Sides { a, b })?;
         let mut c_inv = [[0.0; 12]; 12];
         for (i, row) in c_inv.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
@@ -356,7 +440,10 @@ impl ShellElement {
                 }
             }
         }
-        let drill = DRILLING_FACTOR * s.density * s.thickness * self.area()
+        let drill = DRILLING_FACTOR
+            * s.density
+            * s.thickness
+            * self.area()
             * (self.a * self.a + self.b * self.b)
             / 48.0;
         for i in 0..4 {
