@@ -192,3 +192,83 @@ fn car_in_an_off_centre_lane_crosses_the_two_girder_bridge() {
     // A light car at 25 m/s on a smooth deck: a small dynamic amplification.
     assert!(impact > 1.0 && impact < 1.3, "impact {impact}");
 }
+
+#[test]
+fn single_girder_on_fork_bearings_and_layout_errors() {
+    // One central open plate girder under the 10 m slab: fork bearings (θx
+    // held) keep the deck from spinning about it, but its Saint-Venant
+    // stiffness GJ is tiny, so the first mode is torsion (antisymmetric in y)
+    // and the composite bending mode comes after it.
+    let mut one = layout(vec![40.0]);
+    one.girders_y = vec![0.0];
+    one.elements_per_span = 20;
+    let b = girder_bridge(&one).unwrap();
+    let basis = b.model.modes(4).unwrap();
+    let f = basis.frequencies_hz();
+    let (ei, m, _) = composite(&one);
+    let closed = (PI / 40.0).powi(2) * (ei / m).sqrt() / (2.0 * PI);
+    let sym = |j: usize| {
+        let (l, r) = (
+            w_at(&b, &basis, j, 20.0, 4.0),
+            w_at(&b, &basis, j, 20.0, -4.0),
+        );
+        (l - r).abs() < 1e-6 * (l.abs() + r.abs())
+    };
+    let anti = |j: usize| {
+        let (l, r) = (
+            w_at(&b, &basis, j, 20.0, 4.0),
+            w_at(&b, &basis, j, 20.0, -4.0),
+        );
+        (l + r).abs() < 1e-6 * (l.abs() + r.abs())
+    };
+    let bending = (0..4).find(|&j| sym(j)).expect("a symmetric mode");
+    println!(
+        "single girder: f = {f:.4?} Hz; mode 1 antisymmetric: {}; bending mode {} at {:.4} Hz, \
+         composite closed form {closed:.4} Hz",
+        anti(0),
+        bending + 1,
+        f[bending]
+    );
+    assert!(anti(0), "mode 1 is torsion");
+    // Shear lag is stronger with one girder under 5 m of slab each side
+    // (EN 1994-2: b_e = L/8 = 5 m per side, at the limit of full width):
+    // below the plane-section value, by less than 5 %.
+    let e = (f[bending] - closed) / closed;
+    println!("rel. err {e:+.2e}");
+    assert!(e < 0.0 && e > -0.05, "{e}");
+    // A girder between node lines is refused with the fix in the message.
+    let mut off = layout(vec![40.0]);
+    off.girders_y = vec![-3.3, 3.0];
+    let err = girder_bridge(&off).unwrap_err().to_string();
+    assert!(
+        err.contains("girders.y") && err.contains("elements_y"),
+        "{err}"
+    );
+}
+
+#[test]
+fn girder_config_errors_name_the_key() {
+    let dir = common::scratch("girder_config_errors");
+    let text = std::fs::read_to_string(common::config_path(CONFIG)).expect("read config");
+    let cases = [
+        ("lane = -1.75", "lane = -4.5", "vehicles.0.lane"),
+        ("y = [-3.0, 3.0]", "y = [-3.3, 3.0]", "bridge"),
+        ("Iy = 0.0428", "Iy = -0.0428", "bridge.girders.Iy"),
+        (
+            "offset = 1.054",
+            "offset = 1.054\nofset = 1.0",
+            "bridge.girders.ofset",
+        ),
+    ];
+    for (from, to, key) in cases {
+        assert!(text.contains(from), "{from}");
+        let path = common::write_config(&dir, "bad.toml", &text.replacen(from, to, 1));
+        let loaded = vbi::config::load(&path, &[]).expect("valid TOML");
+        let err = match vbi::config::build_model(&loaded) {
+            Ok(_) => panic!("`{to}` was accepted"),
+            Err(e) => e.to_string(),
+        };
+        println!("{err}");
+        assert!(err.contains(&format!("`{key}`")), "{to}: {err}");
+    }
+}
