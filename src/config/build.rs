@@ -135,12 +135,12 @@ pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     match kind {
         Some("beam") => {}
         Some("plate") => return super::plate::build_plate_model(cfg),
-        Some(k @ ("shell" | "girder")) => return super::fem::build_fem_model(cfg, k),
+        Some(k @ ("shell" | "girder" | "mesh")) => return super::fem::build_fem_model(cfg, k),
         _ => {
             return Err(cfg.key_error(
                 "bridge.type",
                 format!(
-                    "unknown bridge type {}; the available types are `beam`, `plate`, `shell` and `girder`",
+                    "unknown bridge type {}; the available types are `beam`, `plate`, `shell`, `girder` and `mesh`",
                     kind.map_or_else(|| "(not a string)".into(), |k| format!("`{k}`"))
                 ),
             ))

@@ -1,7 +1,8 @@
 //! Config → model for the 3-D bridges of [`crate::model::fem`]:
 //! `[bridge] type = "shell"` (a rectangular flat-shell deck) and
 //! `type = "girder"` (a shell deck on frame girders with rigid offsets,
-//! optionally continuous over several spans). Both end in the same place as
+//! optionally continuous over several spans) and `type = "mesh"` (a Gmsh
+//! `.msh` file whose physical groups the config maps to sections and supports). Both end in the same place as
 //! the plate ([`super::plate`]): modes, the probe at the deck centre with its
 //! full-stiffness static influence, the traffic with its lateral wheel checks,
 //! roughness and the FE matrices for `uncoupled-full`.
@@ -12,7 +13,8 @@ use super::build::{check_positive, modal_damping, roughness, vehicle_run, Model}
 use super::load::{ConfigError, LoadedConfig};
 use super::schema::{DampingConfig, PlateSupportsConfig};
 use crate::model::fem::{
-    girder_bridge, shell_deck, FemBridge, FrameSection, GirderLayout, ShellSection,
+    girder_bridge, mesh_from_msh, shell_deck, FemBridge, FemDeck, FemModel, FrameGroup,
+    FrameSection, GirderLayout, MshGroups, ShellSection,
 };
 use crate::model::plate::PlateEdges;
 use crate::model::roughness::RoughnessProfile;
@@ -152,8 +154,175 @@ pub struct GirderBridgeConfig {
     pub damping: Option<DampingConfig>,
 }
 
-/// Builds the model of a config whose `bridge.type` is `shell` or `girder`.
+/// `[bridge.frames.<group>]` of a mesh bridge: a frame section with its
+/// rigid end offsets and orientation.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshFrameConfig {
+    /// Young's modulus E [Pa].
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Shear modulus G [Pa].
+    #[serde(rename = "G")]
+    pub g: f64,
+    /// Area A [m²].
+    #[serde(rename = "A")]
+    pub area: f64,
+    /// Second moment about local y, I_y [m⁴].
+    #[serde(rename = "Iy")]
+    pub iy: f64,
+    /// Second moment about local z, I_z [m⁴].
+    #[serde(rename = "Iz")]
+    pub iz: f64,
+    /// Saint-Venant torsion constant J [m⁴].
+    #[serde(rename = "J")]
+    pub j: f64,
+    /// Density ρ [kg/m³].
+    pub rho: f64,
+    /// Rigid offset (x, y, z) [m] from each node to the member end; default none.
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// Orientation vector (local z lies in the plane of the axis and `up`); default +z.
+    #[serde(default = "default_up")]
+    pub up: [f64; 3],
+}
+
+fn default_up() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+/// `[bridge] type = "mesh"`: a Gmsh MSH 4.1 file whose physical groups are
+/// given meaning here (see [`crate::model::fem::gmsh`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshBridgeConfig {
+    /// `mesh`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// The `.msh` file, relative to the config file.
+    pub file: String,
+    /// Number of modes r kept.
+    pub modes: usize,
+    /// Height z [m] of the deck plane the wheels run on (default 0).
+    #[serde(default)]
+    pub deck_z: f64,
+    /// Shell groups (name or tag) → slab section.
+    #[serde(default)]
+    pub shells: std::collections::BTreeMap<String, DeckSlabConfig>,
+    /// Frame groups → section, offsets, orientation.
+    #[serde(default)]
+    pub frames: std::collections::BTreeMap<String, MeshFrameConfig>,
+    /// Support groups → fixed dofs (`u`, `v`, `w`, `rx`, `ry`, `rz`).
+    #[serde(default)]
+    pub supports: std::collections::BTreeMap<String, Vec<String>>,
+    /// Probe point x [m]; default the middle of the deck's x range.
+    #[serde(default)]
+    pub probe_x: Option<f64>,
+    /// Probe point y [m]; default the middle of its y range.
+    #[serde(default)]
+    pub probe_y: Option<f64>,
+    /// Modal damping; absent means undamped.
+    #[serde(default)]
+    pub damping: Option<DampingConfig>,
+}
+
+/// Dof names accepted in `supports` lists, in node order.
+const DOF_KEYS: [&str; 6] = ["u", "v", "w", "rx", "ry", "rz"];
+
+fn build_mesh_bridge(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
+    let b: MeshBridgeConfig = cfg.parse_table("bridge", cfg.config.bridge.clone())?;
+    let mut groups = MshGroups::default();
+    for (name, d) in &b.shells {
+        for (key, v) in [("thickness", d.thickness), ("E", d.e), ("rho", d.rho)] {
+            check_positive(cfg, &format!("bridge.shells.{name}.{key}"), v)?;
+        }
+        groups.shells.push((
+            name.clone(),
+            ShellSection {
+                e: d.e,
+                nu: d.nu,
+                thickness: d.thickness,
+                density: d.rho,
+            },
+        ));
+    }
+    for (name, f) in &b.frames {
+        for (key, v) in [
+            ("E", f.e),
+            ("G", f.g),
+            ("A", f.area),
+            ("Iy", f.iy),
+            ("Iz", f.iz),
+            ("J", f.j),
+            ("rho", f.rho),
+        ] {
+            check_positive(cfg, &format!("bridge.frames.{name}.{key}"), v)?;
+        }
+        groups.frames.push((
+            name.clone(),
+            FrameGroup {
+                section: FrameSection {
+                    e: f.e,
+                    g: f.g,
+                    area: f.area,
+                    iy: f.iy,
+                    iz: f.iz,
+                    j: f.j,
+                    density: f.rho,
+                },
+                offsets: [f.offset, f.offset],
+                up: f.up,
+            },
+        ));
+    }
+    for (name, dofs) in &b.supports {
+        let mut list = Vec::with_capacity(dofs.len());
+        for d in dofs {
+            let Some(k) = DOF_KEYS.iter().position(|n| n == d) else {
+                return Err(cfg.key_error(
+                    &format!("bridge.supports.{name}"),
+                    format!("unknown dof `{d}`; the dofs are {}", DOF_KEYS.join(", ")),
+                ));
+            };
+            list.push(k);
+        }
+        groups.supports.push((name.clone(), list));
+    }
+    let path = cfg
+        .path
+        .parent()
+        .map_or_else(|| b.file.clone().into(), |dir| dir.join(&b.file));
+    let bytes = std::fs::read(&path).map_err(|e| {
+        cfg.key_error(
+            "bridge.file",
+            format!("cannot read {}: {e}", path.display()),
+        )
+    })?;
+    let bridge_err = |e: crate::model::fem::FemError| cfg.key_error("bridge", e.to_string());
+    let mesh =
+        mesh_from_msh(&bytes, &groups).map_err(|e| cfg.key_error("bridge.file", e.to_string()))?;
+    let model = FemModel::new(mesh).map_err(bridge_err)?;
+    let deck = FemDeck::new(&model, b.deck_z).map_err(bridge_err)?;
+    let (x0, x1) = crate::model::Deck::x_range(&deck);
+    let (y0, y1) = deck.y_range();
+    let probe = (
+        b.probe_x.unwrap_or(0.5 * (x0 + x1)),
+        b.probe_y.unwrap_or(0.5 * (y0 + y1)),
+    );
+    finish(
+        cfg,
+        FemBridge { model, deck },
+        b.modes,
+        b.damping.as_ref(),
+        probe,
+    )
+}
+
+/// Builds the model of a config whose `bridge.type` is `shell`, `girder` or `mesh`.
 pub(super) fn build_fem_model(cfg: &LoadedConfig, kind: &str) -> Result<Model, ConfigError> {
+    if kind == "mesh" {
+        return build_mesh_bridge(cfg);
+    }
     let table = cfg.config.bridge.clone();
     let bridge_err = |e: crate::model::fem::FemError| cfg.key_error("bridge", e.to_string());
     if kind == "shell" {

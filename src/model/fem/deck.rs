@@ -58,7 +58,8 @@ impl FemDeck {
             let flat = nodes.iter().all(|&n| {
                 (model.node(n)[2] - z_deck).abs() <= GEOMETRY_TOL * element.a.max(element.b)
             });
-            let aligned = rot[0] == [1.0, 0.0, 0.0] && rot[1] == [0.0, 1.0, 0.0];
+            // Along the global axes (to the rounding of coordinates read from a file).
+            let aligned = (rot[0][0] - 1.0).abs() < 1e-9 && (rot[1][1] - 1.0).abs() < 1e-9;
             if !(flat && aligned) {
                 continue;
             }

@@ -13,6 +13,7 @@
 pub mod deck;
 pub mod frame;
 pub mod generate;
+pub mod gmsh;
 pub mod shell;
 
 use std::collections::HashMap;
@@ -27,6 +28,7 @@ use crate::model::sparse_modes::{lowest_modes, sparse_from_triplets};
 pub use deck::{FemDeck, FemInfluence};
 pub use frame::{FrameElement, FrameElementError, FrameSection};
 pub use generate::{girder_bridge, shell_deck, FemBridge, GirderLayout};
+pub use gmsh::{mesh_from_msh, FrameGroup, MshGroups};
 pub use shell::{ShellElement, ShellElementError, ShellSection};
 
 /// Dofs per node.
@@ -133,6 +135,12 @@ pub enum FemError {
     Layout {
         /// Which parameter.
         key: &'static str,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// A Gmsh mesh file could not be read or does not fit the groups given.
+    #[error("mesh file: {reason}")]
+    Msh {
         /// What is wrong and how to fix it.
         reason: String,
     },
