@@ -173,7 +173,13 @@ pub fn mesh_from_msh(bytes: &[u8], groups: &MshGroups) -> Result<FemMesh, FemErr
                     used[groups.shells.len() + f] = true;
                     let g = groups.frames[f].1;
                     for el in &block.elements {
-                        let (a, b) = (node_of(&el.nodes[0])?, node_of(&el.nodes[1])?);
+                        let [ta, tb] = el.nodes.as_slice() else {
+                            return Err(msh_error(format!(
+                                "a line has {} nodes, not 2",
+                                el.nodes.len()
+                            )));
+                        };
+                        let (a, b) = (node_of(ta)?, node_of(tb)?);
                         mesh.add_frame([a, b], g.section, g.offsets, g.up)?;
                     }
                 }

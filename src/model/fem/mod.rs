@@ -470,22 +470,35 @@ impl FemModel {
 
     fn check_reached(&self) -> Result<(), FemError> {
         let mut reached = vec![false; self.dof_map.len()];
+        // Element matrices once per kind (a uniform deck has one).
+        let shell_diag: Vec<[bool; 24]> = (0..self.mesh.shell_kinds.len())
+            .map(|kind| {
+                let k = self.shell_matrices(kind).0;
+                std::array::from_fn(|i| k[i][i] > 0.0)
+            })
+            .collect();
+        let frame_diag: Vec<[bool; 12]> = self
+            .mesh
+            .frame_kinds
+            .iter()
+            .map(|f| {
+                let k = f.element.stiffness(&f.section);
+                std::array::from_fn(|i| k[i][i] > 0.0)
+            })
+            .collect();
         for s in &self.mesh.shells {
-            let k = self.shell_matrices(s.kind).0;
             for (a, &node) in s.nodes.iter().enumerate() {
                 for d in 0..NODE_DOFS {
-                    if k[NODE_DOFS * a + d][NODE_DOFS * a + d] > 0.0 {
+                    if shell_diag[s.kind][NODE_DOFS * a + d] {
                         reached[NODE_DOFS * node + d] = true;
                     }
                 }
             }
         }
         for f in &self.mesh.frames {
-            let kind = &self.mesh.frame_kinds[f.kind];
-            let k = kind.element.stiffness(&kind.section);
             for (a, &node) in f.nodes.iter().enumerate() {
                 for d in 0..NODE_DOFS {
-                    if k[NODE_DOFS * a + d][NODE_DOFS * a + d] > 0.0 {
+                    if frame_diag[f.kind][NODE_DOFS * a + d] {
                         reached[NODE_DOFS * node + d] = true;
                     }
                 }
