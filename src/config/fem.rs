@@ -1,5 +1,5 @@
 //! Config → model for the 3-D bridges of [`crate::model::fem`]:
-//! `[bridge] type = "shell"` (a rectangular flat-shell deck) and
+//! `\[bridge\] type = "shell"` (a rectangular flat-shell deck) and
 //! `type = "girder"` (a shell deck on frame girders with rigid offsets,
 //! optionally continuous over several spans) and `type = "mesh"` (a Gmsh
 //! `.msh` file whose physical groups the config maps to sections and supports). Both end in the same place as
@@ -23,7 +23,7 @@ use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::Problem;
 use crate::solver::uncoupled::FullModel;
 
-/// `[bridge] type = "shell"`: a rectangular deck of flat shells (ACM plate +
+/// `\[bridge\] type = "shell"`: a rectangular deck of flat shells (ACM plate +
 /// Q6 membrane), x ∈ [0, L], y ∈ [−b/2, b/2], mid-plane z = 0.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -31,13 +31,13 @@ pub struct ShellBridgeConfig {
     /// `shell`.
     #[serde(rename = "type")]
     pub kind: String,
-    /// Length L along x [m].
+    /// Length L along x \[m\].
     pub length: f64,
-    /// Width b along y [m].
+    /// Width b along y \[m\].
     pub width: f64,
-    /// Thickness t [m].
+    /// Thickness t \[m\].
     pub thickness: f64,
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     #[serde(rename = "E")]
     pub e: f64,
     /// Poisson's ratio ν [-].
@@ -55,10 +55,10 @@ pub struct ShellBridgeConfig {
     /// Edge supports; default simply supported at x = 0 and x = L, free sides.
     #[serde(default)]
     pub supports: PlateSupportsConfig,
-    /// Probe point x [m]; default L/2.
+    /// Probe point x \[m\]; default L/2.
     #[serde(default)]
     pub probe_x: Option<f64>,
-    /// Probe point y [m]; default 0.
+    /// Probe point y \[m\]; default 0.
     #[serde(default)]
     pub probe_y: Option<f64>,
     /// Modal damping; absent means undamped.
@@ -78,9 +78,9 @@ fn default_ny() -> usize {
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DeckSlabConfig {
-    /// Thickness t [m].
+    /// Thickness t \[m\].
     pub thickness: f64,
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     #[serde(rename = "E")]
     pub e: f64,
     /// Poisson's ratio ν [-].
@@ -93,33 +93,33 @@ pub struct DeckSlabConfig {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GirdersConfig {
-    /// Lateral positions y [m], each on a deck node line.
+    /// Lateral positions y \[m\], each on a deck node line.
     pub y: Vec<f64>,
-    /// Deck mid-plane to girder centroid, downwards, d [m] (rigid links).
+    /// Deck mid-plane to girder centroid, downwards, d \[m\] (rigid links).
     pub offset: f64,
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     #[serde(rename = "E")]
     pub e: f64,
-    /// Shear modulus G [Pa].
+    /// Shear modulus G \[Pa\].
     #[serde(rename = "G")]
     pub g: f64,
-    /// Area A [m²].
+    /// Area A \[m²\].
     #[serde(rename = "A")]
     pub area: f64,
-    /// Second moment for vertical bending I_y [m⁴].
+    /// Second moment for vertical bending I_y \[m⁴\].
     #[serde(rename = "Iy")]
     pub iy: f64,
-    /// Second moment for lateral bending I_z [m⁴].
+    /// Second moment for lateral bending I_z \[m⁴\].
     #[serde(rename = "Iz")]
     pub iz: f64,
-    /// Saint-Venant torsion constant J [m⁴].
+    /// Saint-Venant torsion constant J \[m⁴\].
     #[serde(rename = "J")]
     pub j: f64,
     /// Density ρ [kg/m³].
     pub rho: f64,
 }
 
-/// `[bridge] type = "girder"`: a shell deck on frame girders (the seed's
+/// `\[bridge\] type = "girder"`: a shell deck on frame girders (the seed's
 /// "two-beam mixed bridge", section 4.3), continuous over `spans`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -127,9 +127,9 @@ pub struct GirderBridgeConfig {
     /// `girder`.
     #[serde(rename = "type")]
     pub kind: String,
-    /// Span lengths [m], left to right; bearings at every span end.
+    /// Span lengths \[m\], left to right; bearings at every span end.
     pub spans: Vec<f64>,
-    /// Deck width b [m].
+    /// Deck width b \[m\].
     pub width: f64,
     /// Deck elements along x per span (default 20).
     #[serde(default = "default_nx")]
@@ -143,10 +143,10 @@ pub struct GirderBridgeConfig {
     pub deck: DeckSlabConfig,
     /// The girders.
     pub girders: GirdersConfig,
-    /// Probe point x [m]; default the middle of the first span.
+    /// Probe point x \[m\]; default the middle of the first span.
     #[serde(default)]
     pub probe_x: Option<f64>,
-    /// Probe point y [m]; default 0.
+    /// Probe point y \[m\]; default 0.
     #[serde(default)]
     pub probe_y: Option<f64>,
     /// Modal damping; absent means undamped.
@@ -159,27 +159,27 @@ pub struct GirderBridgeConfig {
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshFrameConfig {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     #[serde(rename = "E")]
     pub e: f64,
-    /// Shear modulus G [Pa].
+    /// Shear modulus G \[Pa\].
     #[serde(rename = "G")]
     pub g: f64,
-    /// Area A [m²].
+    /// Area A \[m²\].
     #[serde(rename = "A")]
     pub area: f64,
-    /// Second moment about local y, I_y [m⁴].
+    /// Second moment about local y, I_y \[m⁴\].
     #[serde(rename = "Iy")]
     pub iy: f64,
-    /// Second moment about local z, I_z [m⁴].
+    /// Second moment about local z, I_z \[m⁴\].
     #[serde(rename = "Iz")]
     pub iz: f64,
-    /// Saint-Venant torsion constant J [m⁴].
+    /// Saint-Venant torsion constant J \[m⁴\].
     #[serde(rename = "J")]
     pub j: f64,
     /// Density ρ [kg/m³].
     pub rho: f64,
-    /// Rigid offset (x, y, z) [m] from each node to the member end; default none.
+    /// Rigid offset (x, y, z) \[m\] from each node to the member end; default none.
     #[serde(default)]
     pub offset: [f64; 3],
     /// Orientation vector (local z lies in the plane of the axis and `up`); default +z.
@@ -191,7 +191,7 @@ fn default_up() -> [f64; 3] {
     [0.0, 0.0, 1.0]
 }
 
-/// `[bridge] type = "mesh"`: a Gmsh MSH 4.1 file whose physical groups are
+/// `\[bridge\] type = "mesh"`: a Gmsh MSH 4.1 file whose physical groups are
 /// given meaning here (see [`crate::model::fem::gmsh`]).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -203,7 +203,7 @@ pub struct MeshBridgeConfig {
     pub file: String,
     /// Number of modes r kept.
     pub modes: usize,
-    /// Height z [m] of the deck plane the wheels run on (default 0).
+    /// Height z \[m\] of the deck plane the wheels run on (default 0).
     #[serde(default)]
     pub deck_z: f64,
     /// Shell groups (name or tag) → slab section.
@@ -215,10 +215,10 @@ pub struct MeshBridgeConfig {
     /// Support groups → fixed dofs (`u`, `v`, `w`, `rx`, `ry`, `rz`).
     #[serde(default)]
     pub supports: std::collections::BTreeMap<String, Vec<String>>,
-    /// Probe point x [m]; default the middle of the deck's x range.
+    /// Probe point x \[m\]; default the middle of the deck's x range.
     #[serde(default)]
     pub probe_x: Option<f64>,
-    /// Probe point y [m]; default the middle of its y range.
+    /// Probe point y \[m\]; default the middle of its y range.
     #[serde(default)]
     pub probe_y: Option<f64>,
     /// Modal damping; absent means undamped.

@@ -34,7 +34,7 @@ pub struct FemDeck {
     origin: (f64, f64),
     size: (f64, f64),
     counts: (usize, usize),
-    /// CSR lists: bucket b holds `items[start[b]..start[b + 1]]`.
+    /// CSR lists: bucket b holds `items[start\[b\]..start[b + 1]]`.
     start: Vec<usize>,
     items: Vec<usize>,
     x_range: (f64, f64),

@@ -11,7 +11,7 @@
 //! Rigid offsets: the element's ends sit at node + e (e.g. a girder centroid
 //! e = (0, 0, −d) below a deck node). The end motion follows the node's rigid
 //! link, u_end = u_node + θ × e, θ_end = θ_node, so the global element matrix
-//! is Tᵀ K_local T with T = R · [[I, −[e]×], [0, I]] per end.
+//! is Tᵀ K_local T with T = R · [[I, −\[e\]×], [0, I]] per end.
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -28,13 +28,13 @@ pub struct FrameSection {
     pub e: f64,
     /// Shear modulus G \[Pa\].
     pub g: f64,
-    /// Area A [m²].
+    /// Area A \[m²\].
     pub area: f64,
-    /// Second moment about the local y axis I_y [m⁴] (vertical bending of a girder).
+    /// Second moment about the local y axis I_y \[m⁴\] (vertical bending of a girder).
     pub iy: f64,
-    /// Second moment about the local z axis I_z [m⁴] (lateral bending).
+    /// Second moment about the local z axis I_z \[m⁴\] (lateral bending).
     pub iz: f64,
-    /// Saint-Venant torsion constant J [m⁴].
+    /// Saint-Venant torsion constant J \[m⁴\].
     pub j: f64,
     /// Density ρ [kg/m³].
     pub density: f64,

@@ -109,7 +109,7 @@ pub fn shell_deck(
 /// The layout of a girder bridge (see [`girder_bridge`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GirderLayout {
-    /// Span lengths [m], left to right (one for a simple span).
+    /// Span lengths \[m\], left to right (one for a simple span).
     pub spans: Vec<f64>,
     /// Deck width b \[m\].
     pub width: f64,

@@ -40,11 +40,11 @@ pub const DENSE_LIMIT: usize = 1000;
 
 /// Node dof indices.
 pub mod dof {
-    /// Displacement along x [m].
+    /// Displacement along x \[m\].
     pub const U: usize = 0;
-    /// Displacement along y [m].
+    /// Displacement along y \[m\].
     pub const V: usize = 1;
-    /// Displacement along z (up) [m].
+    /// Displacement along z (up) \[m\].
     pub const W: usize = 2;
     /// Rotation about x \[rad\].
     pub const RX: usize = 3;

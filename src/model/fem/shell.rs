@@ -232,7 +232,7 @@ impl ShellElement {
         Ok(Self { a, b, c_inv })
     }
 
-    /// Area a b [m²].
+    /// Area a b \[m²\].
     pub fn area(&self) -> f64 {
         self.a * self.b
     }
