@@ -88,7 +88,9 @@ fn live_entity_paths_are_those_of_a_replay_of_the_mcap() {
         missing.is_empty(),
         "live paths a replay would not give: {missing:?}"
     );
-    assert!(live.contains("vehicles/1/contacts/force/3"));
+    // Two three-axle trucks: wheels 0–2 each.
+    assert!(live.contains("vehicles/1/contacts/force/2"));
+    assert!(!live.contains("vehicles/1/contacts/force/3"));
     assert!(live.contains("bridge/modal/q/0"));
     assert!(live.contains("bridge/midspan/displacement"));
     let (ok, text) = rerun_cli(&["rrd", "verify"], &[&rrd]);

@@ -92,9 +92,8 @@ pub fn replay_to_rerun(
         replay_blueprint(&names, vehicles, diffs.is_some()),
     )?;
     let t = target.to_string();
-    let err = |e| write_error(&t, e);
     rec.log_static("runs", &ViewCoordinates::RIGHT_HAND_Z_UP())
-        .map_err(err)?;
+        .map_err(|e| write_error(&t, e))?;
     let mut summary = RerunReplaySummary::default();
     for (input, recording) in inputs.iter().zip(&recordings) {
         let (series, frames) = replay_one(&rec, &t, input, recording)?;
@@ -109,7 +108,7 @@ pub fn replay_to_rerun(
                     path.as_str(),
                     &SeriesLines::new().with_names([format!("Δ {}", series_name(field))]),
                 )
-                .map_err(err)?;
+                .map_err(|e| write_error(&t, e))?;
                 let keys = td.rows.iter().map(|(key, _)| *key);
                 let index = match options.align {
                     Alignment::Time => TimeColumn::new_duration_secs(SIM_TIME, keys),
@@ -121,14 +120,14 @@ pub fn replay_to_rerun(
                 let values = td.rows.iter().map(|(_, v)| v[k]);
                 let columns = Scalars::new(values)
                     .columns_of_unit_batches()
-                    .map_err(err)?;
+                    .map_err(|e| write_error(&t, e))?;
                 rec.send_columns(path.as_str(), [index], columns)
-                    .map_err(err)?;
+                    .map_err(|e| write_error(&t, e))?;
                 summary.diff_series += 1;
             }
         }
     }
-    rec.flush_blocking().map_err(err)?;
+    rec.flush_blocking().map_err(|e| write_error(&t, e))?;
     Ok(summary)
 }
 
@@ -139,7 +138,6 @@ fn replay_one(
     input: &RunInput,
     recording: &Recording,
 ) -> Result<(usize, usize), ReplayToRerunError> {
-    let err = |e| write_error(target, e);
     let prefix = format!("runs/{}", input.name);
     let dt: Option<f64> = recording
         .metadata()
@@ -266,10 +264,10 @@ fn replay_one(
             path.as_str(),
             &SeriesLines::new().with_names([format!("{} — {}", series_name(&c.field), input.name)]),
         )
-        .map_err(err)?;
+        .map_err(|e| write_error(target, e))?;
         let columns = Scalars::new(c.values.iter().copied())
             .columns_of_unit_batches()
-            .map_err(err)?;
+            .map_err(|e| write_error(target, e))?;
         rec.send_columns(
             path.as_str(),
             [
@@ -278,7 +276,7 @@ fn replay_one(
             ],
             columns,
         )
-        .map_err(err)?;
+        .map_err(|e| write_error(target, e))?;
     }
     Ok((entities.len(), frames))
 }
