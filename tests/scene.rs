@@ -351,6 +351,7 @@ fn updating_the_scene_allocates_nothing() {
         "two-trucks.toml",
         "example1-case1.toml",
         "moving-force.toml",
+        "example2.toml",
     ] {
         let (_, sc) = common::scenario(config, &[]);
         let mut scene = Scene::new(&sc.model.problem, &sc.model.probe).expect("scene");
@@ -613,4 +614,77 @@ fn a_recording_with_the_scene_passes_rerun_mcap_check() {
         "a truncated file must fail the check"
     );
     println!("{out}");
+}
+
+/// A deck with a width (Example 2's plate, the three-span plate) is also
+/// drawn whole: every surface vertex at N ψ(x, y)ᵀ q, the centre vertex at
+/// the probe N × the probe's deflection; under a lane off the centre line the
+/// two edges differ (torsion shows). A beam has no surface.
+#[test]
+fn a_plate_deck_is_drawn_whole_from_the_modal_state() {
+    let (_, beam) = common::scenario("example1-case1.toml", &[]);
+    let scene = Scene::new(&beam.model.problem, &beam.model.probe).unwrap();
+    assert_eq!(scene.scene_update().entities[0].triangles.len(), 1);
+
+    for (config, steps) in [("example2.toml", 3000), ("three-span-two-lane.toml", 600)] {
+        let (_, sc) = common::scenario(config, &[]);
+        let problem = &sc.model.problem;
+        let mut scene = Scene::new(problem, &sc.model.probe).expect("scene");
+        let n = scene.deformation_scale();
+        let mut stepper = vbi::solver::coupled::CoupledStepper::new(problem, sc.dt).unwrap();
+        for _ in 0..steps {
+            stepper.step();
+        }
+        let snap = stepper.snapshot();
+        scene.update(snap);
+        let deck = &scene.scene_update().entities[0];
+        let surface = &deck.triangles[scene::SURFACE].points;
+        let rows = scene::SURFACE_ROWS;
+        assert_eq!(surface.len(), rows * scene.deck_x().len());
+        let r = problem.mode_count();
+        let (mut shape, mut psi, mut dpsi) = (ShapeSample::default(), vec![0.0; r], vec![0.0; r]);
+        let zmax = surface.iter().fold(0.0f64, |m, p| m.max(p.z.abs()));
+        assert!(zmax > 0.0, "{config}: the deck deflects at step {steps}");
+        let mut probe_vertex = None;
+        for p in surface {
+            problem.deck.shape_at_into(p.x, p.y, &mut shape);
+            problem
+                .modal
+                .contact_vector_into(&shape, &mut psi, &mut dpsi);
+            let w: f64 = psi.iter().zip(&snap.q).map(|(a, b)| a * b).sum();
+            assert!(
+                (p.z - n * w).abs() <= 1e-12 * zmax,
+                "{config}: ({}, {})",
+                p.x,
+                p.y
+            );
+            if p.x == sc.model.probe.x && p.y == sc.model.probe.y {
+                probe_vertex = Some(p.z);
+            }
+        }
+        let (w, _, _) = sc.model.probe.dynamic(snap);
+        let z = probe_vertex.expect("the centred probe is a surface vertex");
+        assert!(
+            (z - n * w).abs() <= 1e-13 * (n * w).abs(),
+            "{config}: {z} vs {}",
+            n * w
+        );
+        // The two edges at the probe's x: equal only for a centred, symmetric load.
+        let k = scene
+            .deck_x()
+            .iter()
+            .position(|x| *x == sc.model.probe.x)
+            .unwrap();
+        let (right, left) = (surface[k * rows].z, surface[k * rows + rows - 1].z);
+        println!(
+            "{config}: edges at x = {} m: right {right:.4e}, left {left:.4e} (drawn)",
+            sc.model.probe.x
+        );
+        if config == "three-span-two-lane.toml" {
+            assert!(
+                (right - left).abs() > 1e-3 * zmax,
+                "torsion shows: {right} vs {left}"
+            );
+        }
+    }
 }

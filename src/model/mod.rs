@@ -68,6 +68,11 @@ pub trait Deck {
     fn shape_at_into(&self, x: f64, y: f64, out: &mut ShapeSample) -> bool;
     /// Extent of the deck along x [m]: (start, end).
     fn x_range(&self) -> (f64, f64);
+    /// Extent across it [m]: (right edge, left edge) for a deck with a width
+    /// (plates, shells); `None` for a line deck (beams), which ignores y.
+    fn y_range(&self) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 impl Deck for beam::BeamModel {

@@ -1,7 +1,10 @@
 //! The deck drawn from the modal state: sample points x_k along the deck,
 //! their contact vectors ψ(x_k) tabulated once, and per frame the heights
 //! z_k = N · w(x_k) = N · ψ(x_k)ᵀ q (FORMULATION.md eq. 12, N the
-//! deformation scale) written into a triangle strip and a centre line.
+//! deformation scale) written into a triangle strip and a centre line. A
+//! deck with a width (plate, shell, girder bridge) is also drawn whole: a
+//! surface of [`SURFACE_ROWS`] lateral rows at every x_k, so torsion and the
+//! unloaded lane show.
 
 use super::SceneError;
 use crate::model::ShapeSample;
@@ -13,6 +16,19 @@ const MIN_SEGMENTS: usize = 100;
 /// Segments per mode, so that mode r's r half-waves stay smooth.
 const SEGMENTS_PER_MODE: usize = 10;
 
+/// Lateral rows of the drawn deck surface: odd, so the deck's middle line
+/// (a centred probe) is a row.
+pub const SURFACE_ROWS: usize = 9;
+
+/// The whole deck surface: rows y_j across it at every sample x_k.
+#[derive(Clone, Debug)]
+struct DeckSurface {
+    /// Row ordinates y_j \[m\], right edge to left edge.
+    y: Vec<f64>,
+    /// ψ(x_k, y_j) for vertex k · rows + j, r values each.
+    psi: Vec<f64>,
+}
+
 /// Tabulated contact vectors of the drawn deck points.
 #[derive(Clone, Debug)]
 pub(super) struct DeckSamples {
@@ -22,6 +38,8 @@ pub(super) struct DeckSamples {
     psi: Vec<f64>,
     /// Number of modes r.
     r: usize,
+    /// The whole surface, for a deck with a width.
+    surface: Option<DeckSurface>,
 }
 
 impl DeckSamples {
@@ -58,7 +76,61 @@ impl DeckSamples {
                     .contact_vector_into(&shape, &mut row[..r], &mut dpsi);
             }
         }
-        Ok(Self { x, psi, r })
+        let surface = problem.deck.y_range().map(|(y0, y1)| {
+            let rows = SURFACE_ROWS;
+            let y: Vec<f64> = (0..rows)
+                .map(|j| y0 + (y1 - y0) * j as f64 / (rows - 1) as f64)
+                .collect();
+            let mut psi = vec![0.0; x.len() * rows * r];
+            let mut vertices = psi.chunks_exact_mut(r.max(1));
+            for xk in &x {
+                for yj in &y {
+                    problem.deck.shape_at_into(*xk, *yj, &mut shape);
+                    if let (Some(row), true) = (vertices.next(), r > 0) {
+                        problem
+                            .modal
+                            .contact_vector_into(&shape, &mut row[..r], &mut dpsi);
+                    }
+                }
+            }
+            DeckSurface { y, psi }
+        });
+        Ok(Self { x, psi, r, surface })
+    }
+
+    /// The whole-deck surface at rest: vertex k · rows + j at (x_k, y_j, 0)
+    /// and the triangles tiling it; `None` for a line deck.
+    pub fn surface_mesh(&self) -> Option<(Vec<Point3>, Vec<u32>)> {
+        let s = self.surface.as_ref()?;
+        let rows = s.y.len();
+        let mut points = Vec::with_capacity(self.x.len() * rows);
+        for &x in &self.x {
+            for &y in &s.y {
+                points.push(Point3 { x, y, z: 0.0 });
+            }
+        }
+        let mut indices = Vec::with_capacity(6 * self.x.len() * rows);
+        for k in 0..self.x.len().saturating_sub(1) {
+            for j in 0..rows - 1 {
+                // Vertex counts stay far below u32::MAX (≤ a few thousand).
+                let a = (k * rows + j) as u32;
+                let b = a + rows as u32;
+                indices.extend_from_slice(&[a, b, a + 1, a + 1, b, b + 1]);
+            }
+        }
+        Some((points, indices))
+    }
+
+    /// Writes z = `scale` · ψ(x_k, y_j)ᵀ q into the surface vertices (no-op
+    /// for a line deck). Allocates nothing.
+    pub fn surface_heights_into(&self, q: &[f64], scale: f64, points: &mut [Point3]) {
+        let Some(s) = &self.surface else {
+            return;
+        };
+        for (p, row) in points.iter_mut().zip(s.psi.chunks_exact(self.r.max(1))) {
+            let w: f64 = row.iter().zip(q).map(|(a, b)| a * b).sum();
+            p.z = scale * w;
+        }
     }
 
     /// Sample abscissae x_k \[m\], ascending.

@@ -31,6 +31,7 @@ use crate::record::proto::foxglove::{
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::{Problem, Snapshot};
 use deck::DeckSamples;
+pub use deck::SURFACE_ROWS;
 use thiserror::Error;
 use vehicle::{about_x, about_y, VehicleGlyph};
 
@@ -82,6 +83,7 @@ pub enum SceneError {
 }
 
 const DECK_COLOR: Color = rgba(0.30, 0.52, 0.78, 0.85);
+const SURFACE_COLOR: Color = rgba(0.62, 0.66, 0.70, 0.55);
 const LINE_COLOR: Color = rgba(0.10, 0.25, 0.50, 1.0);
 const ROAD_COLOR: Color = rgba(0.55, 0.55, 0.55, 1.0);
 const SUPPORT_COLOR: Color = rgba(0.45, 0.45, 0.45, 1.0);
@@ -117,6 +119,9 @@ pub struct Scene {
 
 /// Index of the deformed centre line among the deck entity's lines.
 const CENTRE_LINE: usize = 0;
+/// Index of the whole-deck surface among the deck entity's triangle lists
+/// (present for decks with a width; index 0 is the lane strip).
+pub const SURFACE: usize = 1;
 
 impl Scene {
     /// The scene of `problem` with the deformation scale chosen from the
@@ -216,6 +221,10 @@ impl Scene {
             {
                 self.deck
                     .heights_into(&snap.q, scale, &mut strip.points, &mut line.points);
+            }
+            if let Some(surface) = deck.triangles.get_mut(SURFACE) {
+                self.deck
+                    .surface_heights_into(&snap.q, scale, &mut surface.points);
             }
         }
         for (glyph, tf) in self.vehicles.iter().zip(self.transforms.iter_mut()) {
@@ -345,6 +354,18 @@ fn deck_entity(
         colors: Vec::new(),
         indices,
     }];
+    if let Some((points, indices)) = deck.surface_mesh() {
+        e.triangles.push(TriangleListPrimitive {
+            pose: Some(Pose {
+                position: Some(Vector3::default()),
+                orientation: Some(IDENTITY),
+            }),
+            points,
+            color: Some(SURFACE_COLOR),
+            colors: Vec::new(),
+            indices,
+        });
+    }
     let line = |points: Vec<Point3>, color: Color, thickness: f64| LinePrimitive {
         r#type: line_primitive::Type::LineStrip as i32,
         pose: Some(Pose {

@@ -231,6 +231,9 @@ impl Deck for FemDeck {
     fn x_range(&self) -> (f64, f64) {
         self.x_range
     }
+    fn y_range(&self) -> Option<(f64, f64)> {
+        Some(self.y_range)
+    }
 }
 
 /// The static influence surface of one probe point, from

@@ -267,6 +267,9 @@ impl Deck for SimpleSpans {
     fn x_range(&self) -> (f64, f64) {
         (0.0, self.length())
     }
+    fn y_range(&self) -> Option<(f64, f64)> {
+        Some((-0.5 * self.width(), 0.5 * self.width()))
+    }
 }
 
 /// The static influence surface of one probe point on a [`SimpleSpans`]
