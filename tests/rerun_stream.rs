@@ -63,9 +63,35 @@ fn live_entity_paths_are_those_of_a_replay_of_the_mcap() {
     let (mcap, rrd) = (dir.join("t.mcap"), dir.join("t.rrd"));
     run("two-trucks.toml", &[], &mcap, &rrd);
     let (_, scenario) = common::scenario("two-trucks.toml", &[]);
-    let live: BTreeSet<String> = live_series(&scenario).into_iter().map(|(p, _)| p).collect();
+    let live = check_paths(&scenario, &mcap);
+    // Two three-axle trucks: wheels 0–2 each.
+    assert!(live.contains("vehicles/1/contacts/force/2"));
+    assert!(!live.contains("vehicles/1/contacts/force/3"));
+    assert!(live.contains("bridge/modal/q/0"));
+    assert!(live.contains("bridge/midspan/displacement"));
+    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&rrd]);
+    assert!(ok, "rerun rrd verify: {text}");
+    // Named probes too (three on the three-span deck).
+    let (m3, r3) = (dir.join("s.mcap"), dir.join("s.rrd"));
+    let every = ["solver.record_every=20"];
+    run("three-span-two-lane.toml", &every, &m3, &r3);
+    let (_, three) = common::scenario("three-span-two-lane.toml", &every);
+    let live = check_paths(&three, &m3);
+    let probe = &three.model.probes[0].name;
+    assert!(
+        live.contains(&format!("bridge/probes/displacement/{probe}")),
+        "{live:?}"
+    );
+    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&r3]);
+    assert!(ok, "rerun rrd verify: {text}");
+}
+
+/// Checks that every live path of `scenario` is the path the replay rule
+/// gives a numeric field of its recording `mcap`; returns the live paths.
+fn check_paths(scenario: &vbi::config::Scenario, mcap: &Path) -> BTreeSet<String> {
+    let live: BTreeSet<String> = live_series(scenario).into_iter().map(|(p, _)| p).collect();
     // Every numeric field of the recording, named by the replay's rule.
-    let rec = Recording::open(&mcap).unwrap();
+    let rec = Recording::open(mcap).unwrap();
     let mut replayed = BTreeSet::new();
     for ch in rec.channels().values() {
         let schema = rec.schema(ch.schema_id).unwrap();
@@ -88,13 +114,7 @@ fn live_entity_paths_are_those_of_a_replay_of_the_mcap() {
         missing.is_empty(),
         "live paths a replay would not give: {missing:?}"
     );
-    // Two three-axle trucks: wheels 0–2 each.
-    assert!(live.contains("vehicles/1/contacts/force/2"));
-    assert!(!live.contains("vehicles/1/contacts/force/3"));
-    assert!(live.contains("bridge/modal/q/0"));
-    assert!(live.contains("bridge/midspan/displacement"));
-    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&rrd]);
-    assert!(ok, "rerun rrd verify: {text}");
+    live
 }
 
 #[test]

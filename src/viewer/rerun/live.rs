@@ -3,7 +3,8 @@
 //! into one [`SeriesColumns`] (one `send_columns` per series per batch), and
 //! the 3-D scene is logged at the scene rate. Entity paths are those of
 //! [`crate::viewer::paths`], so a replay of the run's MCAP plots on the same
-//! paths. Fields that never change over a run (the probe's x, a vehicle's
+//! paths; named deck probes go to `bridge/probes/<quantity>/<name>`. Fields
+//! that never change over a run (the probe's x, a vehicle's
 //! speed, static wheel loads) are left to the MCAP.
 
 use super::blueprint::run_blueprint;
@@ -40,6 +41,11 @@ pub fn live_series(scenario: &Scenario) -> Vec<(String, String)> {
         "static_displacement",
     ] {
         add(&Topic::Midspan, f.to_owned());
+    }
+    for probe in &scenario.model.probes {
+        for f in ["displacement", "velocity", "acceleration"] {
+            add(&Topic::Probes, format!("probes[{}].{f}", probe.name));
+        }
     }
     for name in ["q", "q_dot", "q_ddot"] {
         for j in 0..problem.mode_count() {
@@ -107,6 +113,12 @@ impl RunStream {
         c.row(snap.time, step as i64);
         for v in [w, w_dot, w_ddot, w_static] {
             c.push(v);
+        }
+        for probe in &scenario.model.probes {
+            let (d, v, a) = probe.dynamic(snap);
+            for value in [d, v, a] {
+                c.push(value);
+            }
         }
         for series in [&snap.q, &snap.q_dot, &snap.q_ddot] {
             for v in series.iter() {
