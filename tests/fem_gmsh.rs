@@ -208,3 +208,23 @@ lane = -2.0
         "{err}"
     );
 }
+
+/// The shipped example (configs/girder-30m-mesh.toml + girder-30m.msh) is
+/// this test's mesh, byte for byte, and runs.
+#[test]
+fn the_shipped_msh_example_is_this_mesh_and_runs() {
+    let shipped = std::fs::read_to_string(common::config_path("girder-30m.msh")).unwrap();
+    assert_eq!(
+        shipped,
+        msh_text(),
+        "regenerate configs/girder-30m.msh from msh_text()"
+    );
+    let (_, sc) = common::scenario("girder-30m-mesh.toml", &[]);
+    let model = FemModel::new(mesh_from_msh(shipped.as_bytes(), &groups()).unwrap()).unwrap();
+    let want = model.modes(10).unwrap().frequencies_hz();
+    for (a, b) in sc.model.bridge_frequencies_hz.iter().zip(&want) {
+        assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+    }
+    let peaks = vbi::run::midspan_history(&sc).unwrap().peaks;
+    assert!(peaks.max_static > 0.0 && peaks.impact_factor().is_finite());
+}
