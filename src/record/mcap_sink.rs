@@ -180,33 +180,19 @@ impl McapSink {
         topic: &str,
         schema_name: &str,
     ) -> Result<ChannelId, RecordError> {
-        if self.channels.iter().any(|c| c.topic == topic) {
-            return Err(RecordError::DuplicateTopic {
-                topic: topic.to_owned(),
-            });
-        }
         let Some(schema_data) = self.descriptors.schema_for(schema_name) else {
             return Err(RecordError::UnknownSchema {
                 topic: topic.to_owned(),
                 schema: schema_name.to_owned(),
             });
         };
-        // `add_schema` returns the existing id for identical content.
-        let schema_id = self
-            .writer
-            .add_schema(schema_name, SCHEMA_ENCODING, &schema_data)
-            .map_err(|source| self.write_error(source))?;
-        let mcap_id = self
-            .writer
-            .add_channel(schema_id, topic, MESSAGE_ENCODING, &BTreeMap::new())
-            .map_err(|source| self.write_error(source))?;
-        self.channels.push(ChannelSlot {
-            mcap_id,
-            sequence: 0,
-            topic: topic.to_owned(),
-            schema: schema_name.to_owned(),
-        });
-        Ok(ChannelId(self.channels.len() - 1))
+        self.add_raw_channel(
+            topic,
+            schema_name,
+            SCHEMA_ENCODING,
+            &schema_data,
+            MESSAGE_ENCODING,
+        )
     }
 
     /// Registers `topic` with a schema given in full (name, encoding, data)
@@ -228,6 +214,7 @@ impl McapSink {
                 topic: topic.to_owned(),
             });
         }
+        // `add_schema` returns the existing id for identical content.
         let schema_id = self
             .writer
             .add_schema(schema_name, schema_encoding, schema_data)
@@ -295,7 +282,7 @@ impl McapSink {
         log_time_ns: u64,
         msg: &M,
     ) -> Result<(), RecordError> {
-        let Some(slot) = self.channels.get_mut(ch.0) else {
+        let Some(slot) = self.channels.get(ch.0) else {
             return Err(RecordError::UnknownChannel { channel: ch.0 });
         };
         if !is_full_name::<M>(&slot.schema) {
@@ -313,19 +300,11 @@ impl McapSink {
                 source,
             });
         }
-        let header = MessageHeader {
-            channel_id: slot.mcap_id,
-            sequence: slot.sequence,
-            log_time: log_time_ns,
-            publish_time: log_time_ns,
-        };
-        slot.sequence = slot.sequence.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(&header, &self.buffer)
-            .map_err(|source| RecordError::Write {
-                path: self.partial.path.clone(),
-                source,
-            })
+        // Moved out and back (no allocation) so `write_raw` can borrow self.
+        let buffer = std::mem::take(&mut self.buffer);
+        let written = self.write_raw(ch, log_time_ns, &buffer);
+        self.buffer = buffer;
+        written
     }
 
     /// Writes an MCAP metadata record `name` with `entries` (e.g. the
