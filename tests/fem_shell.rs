@@ -7,6 +7,9 @@
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
+use common::levy::levy_modes;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 use vbi::model::fem::shell::{ShellElement, CORNERS, NODE_DOFS, SHELL_DOFS};
@@ -206,72 +209,9 @@ fn patch_tests_constant_strain_and_constant_curvature() {
 // ---- Lévy closed form (as in tests/plate.rs): w = Y(y) sin(αx), simply
 // supported at x = 0, a, free at y = ±c.
 
-fn s_fn(p: f64, c: f64) -> f64 {
-    if p > 0.0 {
-        (p.sqrt() * c).sinh() / p.sqrt()
-    } else if p < 0.0 {
-        ((-p).sqrt() * c).sin() / (-p).sqrt()
-    } else {
-        c
-    }
-}
-
-fn c_fn(p: f64, c: f64) -> f64 {
-    if p >= 0.0 {
-        (p.sqrt() * c).cosh()
-    } else {
-        ((-p).sqrt() * c).cos()
-    }
-}
-
-fn levy_det(k: f64, alpha: f64, nu: f64, c: f64, sym: bool) -> f64 {
-    let a2 = alpha * alpha;
-    let r1 = (a2 + k * k).sqrt();
-    let p = a2 - k * k;
-    let (m1, m2) = (r1 * r1 - nu * a2, p - nu * a2);
-    let (v1, v2) = (r1 * (r1 * r1 - (2.0 - nu) * a2), p - (2.0 - nu) * a2);
-    let (ch, sh) = ((r1 * c).cosh(), (r1 * c).sinh());
-    let m = if sym {
-        [[m1 * ch, m2 * c_fn(p, c)], [v1 * sh, v2 * p * s_fn(p, c)]]
-    } else {
-        [[m1 * sh, m2 * s_fn(p, c)], [v1 * ch, v2 * c_fn(p, c)]]
-    };
-    m[0][0] * m[1][1] - m[0][1] * m[1][0]
-}
-
 /// Lévy wavenumbers k ≤ k_max, ascending (sign scan + bisection).
 fn levy_k(a: f64, b: f64, nu: f64, k_max: f64) -> Vec<f64> {
-    let c = 0.5 * b;
-    let mut out = Vec::new();
-    let m_max = (1.2 * k_max * a / PI).ceil() as usize + 1;
-    for m in 1..=m_max {
-        let alpha = m as f64 * PI / a;
-        for sym in [true, false] {
-            let f = |k: f64| levy_det(k, alpha, nu, c, sym);
-            let steps = 20_000;
-            let mut k0 = 1e-6 * k_max;
-            let mut f0 = f(k0);
-            for s in 1..=steps {
-                let k1 = k_max * s as f64 / steps as f64;
-                let f1 = f(k1);
-                if f0 == 0.0 || f0.signum() != f1.signum() {
-                    let (mut lo, mut hi) = (k0, k1);
-                    for _ in 0..100 {
-                        let mid = 0.5 * (lo + hi);
-                        if f(lo).signum() == f(mid).signum() {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    out.push(0.5 * (lo + hi));
-                }
-                (k0, f0) = (k1, f1);
-            }
-        }
-    }
-    out.sort_by(f64::total_cmp);
-    out
+    levy_modes(a, b, nu, k_max).iter().map(|m| m.k).collect()
 }
 
 fn levy_omega(k: f64) -> f64 {

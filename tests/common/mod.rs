@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests: configs from strings, scenarios.
 #![allow(dead_code)]
 
+pub mod levy;
+
 use std::path::PathBuf;
 use vbi::config::{LoadedConfig, Scenario};
 
