@@ -5,12 +5,13 @@
 //! → report (table or JSON) → exit code 0 (within tolerance) or 1 (differ);
 //! errors exit 2 through `main`.
 
+use super::AlignArg;
 use anyhow::{bail, Context};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use vbi::replay::{Alignment, DiffOptions, Glob, Tolerances};
+use vbi::replay::{DiffOptions, Glob, Tolerances};
 
 #[derive(Debug, Args)]
 pub struct DiffArgs {
@@ -47,14 +48,6 @@ pub struct DiffArgs {
     plot_fields: usize,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum AlignArg {
-    /// By MCAP log time (simulated time).
-    Time,
-    /// By the position of vehicle 0 (/vehicles/0/state.position).
-    Position,
-}
-
 pub fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
     for (name, value) in [("--rtol", args.rtol), ("--atol", args.atol)] {
         if let Some(v) = value {
@@ -71,10 +64,7 @@ pub fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
     let options = DiffOptions {
         topics: args.topics.iter().map(|g| Glob::new(g)).collect(),
         fields: args.fields.iter().map(|g| Glob::new(g)).collect(),
-        align: match args.align {
-            AlignArg::Time => Alignment::Time,
-            AlignArg::Position => Alignment::Position,
-        },
+        align: args.align.into(),
         tolerances,
     };
     let report = vbi::replay::diff(&args.a, &args.b, &options)?;

@@ -7,8 +7,9 @@ mod modes;
 mod replay;
 mod run;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
+use vbi::replay::Alignment;
 
 /// Vehicle–bridge interaction: coupled modal/physical simulation recorded to MCAP.
 #[derive(Debug, Parser)]
@@ -43,5 +44,24 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Replay(args) => replay::run(args),
+    }
+}
+
+/// `--align` of `vbi diff` and `vbi replay`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum AlignArg {
+    /// By MCAP log time (simulated time).
+    Time,
+    /// By the position of vehicle 0 (/vehicles/0/state.position); `vbi
+    /// replay` accepts it with --rerun only.
+    Position,
+}
+
+impl From<AlignArg> for Alignment {
+    fn from(a: AlignArg) -> Self {
+        match a {
+            AlignArg::Time => Alignment::Time,
+            AlignArg::Position => Alignment::Position,
+        }
     }
 }

@@ -4,11 +4,12 @@
 //! A thin layer over [`vbi::replay::relog`] (MCAP output) and
 //! `vbi::viewer::rerun::replay` (Rerun output, feature `rerun`).
 
-use clap::{Args, ValueEnum};
+use super::AlignArg;
+use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use vbi::replay::relog::{replay_to_mcap, run_inputs};
-use vbi::replay::{Alignment, DiffOptions};
+use vbi::replay::DiffOptions;
 use vbi::viewer::RerunTarget;
 
 #[derive(Debug, Args)]
@@ -31,21 +32,10 @@ pub struct ReplayArgs {
     align: AlignArg,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum AlignArg {
-    /// By MCAP log time (simulated time).
-    Time,
-    /// By the position of vehicle 0 (Rerun output only).
-    Position,
-}
-
 pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let inputs = run_inputs(&args.inputs, &args.names)?;
     let options = DiffOptions {
-        align: match args.align {
-            AlignArg::Time => Alignment::Time,
-            AlignArg::Position => Alignment::Position,
-        },
+        align: args.align.into(),
         ..DiffOptions::default()
     };
     if let Some(out) = &args.mcap {

@@ -43,18 +43,6 @@ impl Live {
         }
     }
 
-    /// Whether a stream is open.
-    pub fn is_on(&self) -> bool {
-        #[cfg(feature = "rerun")]
-        {
-            self.stream.is_some()
-        }
-        #[cfg(not(feature = "rerun"))]
-        {
-            false
-        }
-    }
-
     /// One recorded step.
     #[allow(unused_variables)]
     pub fn step(

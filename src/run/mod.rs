@@ -230,15 +230,11 @@ pub fn execute(
             if let Some(stats) = stepper.iteration_stats() {
                 recorder.write_iterations(&mut sink, snap.time, stats)?;
             }
-            if live.is_on() {
-                live.step(scenario, snap, k, (w, w_dot, w_ddot, w_static))?;
-            }
+            live.step(scenario, snap, k, (w, w_dot, w_ddot, w_static))?;
         }
         if scene {
             next_scene = recorder.write_scene(&mut sink, snap, k)?;
-            if live.is_on() {
-                live.scene(recorder.scene(), snap.time, k)?;
-            }
+            live.scene(recorder.scene(), snap.time, k)?;
         }
     }
     let wall_time = started.elapsed();
