@@ -125,19 +125,20 @@ fn group_by_topic(series: Vec<Series>) -> BTreeMap<String, TopicDifferences> {
     by_topic
         .into_iter()
         .map(|(topic, fields)| {
-            // Rows keyed by the exact key bits: every field of a topic is
-            // paired at the same keys (one emit per aligned pair).
+            // Rows keyed by the exact key: every field of a topic is paired
+            // at the same keys (one emit per aligned pair), a field missing
+            // at a key stays NaN.
             let mut rows: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
             let n = fields.len();
             for (k, s) in fields.iter().enumerate() {
                 for &(key, a, b) in &s.points {
-                    rows.entry(key.to_bits() ^ (1 << 63))
+                    rows.entry(key.to_bits())
                         .or_insert_with(|| vec![f64::NAN; n])[k] = a - b;
                 }
             }
             let mut rows: Vec<(f64, Vec<f64>)> = rows
                 .into_iter()
-                .map(|(bits, v)| (f64::from_bits(bits ^ (1 << 63)), v))
+                .map(|(bits, v)| (f64::from_bits(bits), v))
                 .collect();
             rows.sort_by(|x, y| x.0.total_cmp(&y.0));
             (
