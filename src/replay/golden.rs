@@ -1,7 +1,7 @@
 //! The manifest of the golden regression recordings,
 //! `recordings/golden/cases.toml`: which config, with which overrides, each
 //! golden recording is a run of, and the tolerance a fresh run must meet.
-//! `cargo run --example regenerate_golden` writes the recordings from it;
+//! `VBI_BLESS=1 cargo test --test all golden::` writes the recordings from it;
 //! `tests/all/golden.rs` re-runs each case and compares it with [`super::diff`].
 //!
 //! ```toml

@@ -1,7 +1,12 @@
 //! Golden regression: every case of `recordings/golden/cases.toml` is run
 //! again and compared with its recording by `vbi::replay::diff`, at the
 //! manifest's tolerance (rtol 1e-9 of each field's peak; its comment says
-//! why). Regenerate with `cargo run --example regenerate_golden`.
+//! why).
+//!
+//! After a deliberate change of results, rewrite the recordings instead:
+//! `VBI_BLESS=1 cargo test --test all golden::` (the name is rustc's: the
+//! new output is blessed as the expected one), and say in the commit why the
+//! goldens moved (`vbi diff OLD NEW` shows by how much).
 
 use crate::common;
 
@@ -19,8 +24,23 @@ fn fresh_runs_match_their_golden_recordings() {
         tolerances: manifest.tolerances(),
         ..DiffOptions::default()
     };
+    let bless = std::env::var_os("VBI_BLESS").is_some_and(|v| !v.is_empty() && v != "0");
     for case in &manifest.cases {
         let golden = manifest.recording(case);
+        if bless {
+            let loaded = vbi::config::load(&root.join(&case.config), &case.set).expect("config");
+            let scenario = vbi::config::build_scenario(&loaded).expect("scenario");
+            let opts = vbi::run::RunOptions::new(&golden).scene_rate(0.0);
+            let outcome = vbi::run::execute(&scenario, &loaded, &opts).expect("run");
+            println!(
+                "blessed {}: {} steps, impact factor {:.4}, {} bytes",
+                golden.display(),
+                outcome.summary.steps,
+                outcome.summary.impact_factor,
+                std::fs::metadata(&golden).expect("written").len()
+            );
+            continue;
+        }
         let size = std::fs::metadata(&golden)
             .expect("golden recording exists")
             .len();

@@ -1,6 +1,6 @@
 //! Timing of the sparse shift-invert Lanczos eigen solution:
 //!
-//!     cargo run --release --example sparse_eigen
+//!     cargo bench --bench sparse_eigen
 //!
 //! The lowest 20 modes of BFS plate decks of growing size (Example 2's deck,
 //! 80 m × 8 m, simply supported on its short edges), up to ~100,000 dofs,

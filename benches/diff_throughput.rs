@@ -1,6 +1,6 @@
 //! Throughput and memory of `vbi::replay::diff` on two large recordings.
 //!
-//!     cargo run --release --example diff_throughput
+//!     cargo bench --bench diff_throughput
 //!
 //! Records the moving-force case twice at about 1,000,000 messages each
 //! (four channels every step; dt = 8 µs and 7.99 µs, so the grids differ and
@@ -9,6 +9,8 @@
 //! /proc/self/status), so the recording phase does not count. Targets: under
 //! 10 s and under 500 MB. The recordings go to the system temp directory and
 //! are removed afterwards.
+
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -52,8 +54,8 @@ fn child(a: &Path, b: &Path) -> anyhow::Result<()> {
 }
 
 fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    if let [_, flag, a, b] = args.as_slice() {
+    let args = common::args();
+    if let [flag, a, b] = args.as_slice() {
         if flag == "--child" {
             return child(Path::new(a), Path::new(b));
         }

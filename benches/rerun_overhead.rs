@@ -5,15 +5,17 @@
 //! of the whole `execute` (which includes flushing the Rerun stream) and the
 //! output sizes.
 //!
-//!     cargo run --release --features rerun --example rerun_overhead [CONFIG] [REPETITIONS]
+//!     cargo bench --features rerun --bench rerun_overhead [-- CONFIG [REPETITIONS]]
 //!
 //! CONFIG defaults to configs/example1-case1.toml, REPETITIONS to 20.
+
+mod common;
 
 use std::path::PathBuf;
 use vbi::viewer::RerunTarget;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
+    let mut args = common::args().into_iter();
     let config = args
         .next()
         .map(PathBuf::from)

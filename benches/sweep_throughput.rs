@@ -7,8 +7,10 @@
 //! 2. 200 runs on the three-span plate deck: bridge models built (once), and
 //!    the sweep's wall time against 200 separate `vbi run` processes.
 //!
-//! `cargo run --release --example sweep_throughput [-- --separate N]`
+//! `cargo bench --bench sweep_throughput [-- --separate N]`
 //! (N separate processes actually timed, default 200).
+
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -43,7 +45,8 @@ fn run_sweep(path: &Path, out: &Path, jobs: usize) -> (vbi::sweep::SweepOutcome,
 }
 
 fn main() {
-    let separate: usize = std::env::args()
+    let separate: usize = common::args()
+        .into_iter()
         .skip_while(|a| a != "--separate")
         .nth(1)
         .and_then(|s| s.parse().ok())

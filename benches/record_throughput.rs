@@ -1,8 +1,7 @@
 //! Recording throughput of `vbi run`, whole process: every channel of every
 //! step written to MCAP, timed from spawning the release binary to its exit.
 //!
-//!     cargo build --release --bin vbi --example record_throughput
-//!     target/release/examples/record_throughput [REPS] [CONFIG [--set K=V]…]
+//!     cargo bench --bench record_throughput [-- REPS [CONFIG [--set K=V]…]]
 //!
 //! Default: Example 1 (`configs/example1-case1.toml`) at
 //! `--set solver.dt=2e-6` (89 753 steps), 9 repetitions. Prints the best and
@@ -10,13 +9,15 @@
 //! the one least disturbed), and checks that every repetition wrote the
 //! same bytes (the recording is deterministic whatever the thread timing).
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args = common::args();
     let reps = match args.first().and_then(|a| a.parse::<usize>().ok()) {
         Some(n) => {
             args.remove(0);
@@ -43,12 +44,8 @@ fn main() -> anyhow::Result<()> {
     let scenario = vbi::config::build_scenario(&loaded)?;
     let steps = scenario.steps + 1;
 
-    let exe = std::env::current_exe()?;
-    let vbi_bin = exe
-        .parent()
-        .and_then(|d| d.parent())
-        .map(|d| d.join("vbi"))
-        .ok_or_else(|| anyhow::anyhow!("no vbi binary next to {}", exe.display()))?;
+    // Cargo builds the release `vbi` binary for a benchmark and names it here.
+    let vbi_bin = PathBuf::from(env!("CARGO_BIN_EXE_vbi"));
     let dir = std::env::temp_dir().join(format!("vbi-record-throughput-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let mut walls = Vec::with_capacity(reps);

@@ -6,14 +6,16 @@
 //! is biased: a run whose data crosses the 1 MiB MCAP chunk size compresses a
 //! chunk inside the loop instead of in `finish`.
 //!
-//!     cargo run --example scene_overhead [CONFIG] [REPETITIONS]
+//!     cargo bench --bench scene_overhead [-- CONFIG [REPETITIONS]]
 //!
 //! CONFIG defaults to configs/example1-case1.toml, REPETITIONS to 30.
+
+mod common;
 
 use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
+    let mut args = common::args().into_iter();
     let config = args
         .next()
         .map(PathBuf::from)

@@ -1,6 +1,6 @@
 //! Step throughput of the coupled solver, with recording off and on.
 //!
-//!     cargo run --release --example throughput [-- [--off] [--secs S] [CASE…]]
+//!     cargo bench --bench throughput [-- [--off] [--secs S] [CASE…]]
 //!
 //! Prints steps per second for Example 1 (10 modes, 2 contacts), for a
 //! 20-mode beam under a four-axle truck (4 damped contacts), for Example 2
@@ -17,6 +17,8 @@
 //! thread's own on-CPU time (`/proc/thread-self/schedstat`, immune to
 //! waiting for a core). `CASE` arguments keep the cases whose file name
 //! contains one of them; `--off` skips the recording runs.
+
+mod common;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -56,7 +58,7 @@ impl Rate {
 }
 
 fn main() -> anyhow::Result<()> {
-    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args = common::args();
     let off_only = args.iter().any(|a| a == "--off");
     let mut secs = 3.0;
     if let Some(i) = args.iter().position(|a| a == "--secs") {

@@ -23,11 +23,13 @@
 //! search doubles from the limit too), and a fourth, larger deck: the
 //! composite two-girder bridge (`two-girder.toml`, shell slab + frame
 //! girders). In (b) the wall time is also split into setup (stepper build,
-//! factorisations) and stepping. `cargo run --release --example table5 two`
+//! factorisations) and stepping. `cargo bench --bench table5 -- two`
 //! runs only the configs whose name starts with `two`.
 //!
-//! Run: `cargo run --release --example table5` (a few minutes on one core).
+//! Run: `cargo bench --bench table5` (a few minutes on one core).
 //! Wall times are the fastest of repeated runs (about 0.5 s of runs each).
+
+mod common;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -196,7 +198,7 @@ fn implicit_ratio_line(c: &Comparison) -> String {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let only: Option<String> = std::env::args().nth(1);
+    let only: Option<String> = common::args().into_iter().next();
     for config in [
         "example1-case2.toml",
         "example2.toml",

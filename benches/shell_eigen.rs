@@ -3,15 +3,17 @@
 //! shells (6 dofs a node), simply supported on its short edges, solved by
 //! shift-invert Lanczos on faer's sparse Cholesky.
 //!
-//!     cargo run --release --example shell_eigen [nx ny]
+//!     cargo bench --bench shell_eigen [-- nx ny]
+
+mod common;
 
 use std::time::Instant;
 use vbi::model::fem::{shell_deck, ShellSection};
 use vbi::model::plate::PlateEdges;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
+    let args: Vec<usize> = common::args()
+        .iter()
         .map(|a| a.parse())
         .collect::<Result<_, _>>()?;
     let (nx, ny) = match args[..] {
