@@ -207,7 +207,7 @@ impl McapRecorder {
 }
 
 /// Metadata record `vbi.run` and the resolved config as an attachment.
-fn write_header(
+pub(crate) fn write_header(
     sink: &mut McapSink,
     scenario: &Scenario,
     loaded: &LoadedConfig,

@@ -6,7 +6,7 @@
 //! summary that says why and the extremes reached.
 
 pub mod compare;
-mod summary;
+pub(crate) mod summary;
 
 use crate::config::schema::Method;
 use crate::config::{LoadedConfig, Scenario};

@@ -8,7 +8,7 @@ use crate::solver::probe::PeakTracker;
 
 /// Extremes tracked on every step besides the probe's peaks.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Extremes {
+pub(crate) struct Extremes {
     /// max |ẅ| at the probe [m/s²].
     pub max_acceleration: f64,
     /// Smallest contact force [N].
@@ -35,7 +35,7 @@ impl Extremes {
 }
 
 /// The run's summary figures after `steps` steps.
-pub(super) fn summary(
+pub(crate) fn summary(
     scenario: &Scenario,
     peaks: &PeakTracker,
     extremes: &Extremes,

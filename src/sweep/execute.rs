@@ -7,13 +7,15 @@ use super::plan::{Record, RunSpec, Sweep};
 use super::results::Row;
 use crate::config::reuse::{build_scenario_on, BridgeTemplate};
 use crate::config::{build_model, LoadedConfig, Scenario};
-use crate::record::proto::{RunSummary, Status};
+use crate::record::proto::Status;
+use crate::record::recorder::write_header;
 use crate::record::{McapSink, Topic};
 use crate::run::stepper_for;
+use crate::run::summary::{summary, Extremes};
 use crate::solver::probe::PeakTracker;
 use crate::solver::stability::StabilityLimit;
 use crate::solver::SolverError;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -265,63 +267,19 @@ fn summary_recording(
 ) -> Result<(), crate::record::RecordError> {
     let mut sink = McapSink::create(path)?;
     let ch = sink.add_topic(Topic::RunSummary)?;
-    let mut meta = BTreeMap::new();
-    meta.insert("name".to_string(), scenario.model.name.clone());
-    meta.insert("program".to_string(), "vbi".to_string());
-    meta.insert("version".to_string(), env!("CARGO_PKG_VERSION").to_string());
-    meta.insert("method".to_string(), scenario.method.name().to_string());
-    meta.insert("dt".to_string(), format!("{:e}", scenario.dt));
-    meta.insert(
-        "dt_stable_limit".to_string(),
-        format!("{:e}", scenario.stability.dt_max),
-    );
-    meta.insert("steps".to_string(), scenario.steps.to_string());
-    meta.insert(
-        "modes".to_string(),
-        scenario.model.problem.mode_count().to_string(),
-    );
-    meta.insert(
-        "vehicles".to_string(),
-        scenario.model.vehicle_kinds.join(","),
-    );
-    meta.insert("config".to_string(), cfg.resolved_toml.clone());
-    sink.write_metadata("vbi.run", &meta)?;
-    sink.attach(
-        "config.toml",
-        "application/toml",
-        cfg.resolved_toml.as_bytes(),
-    )?;
-    let mut vehicle_hz: Vec<f64> = scenario
-        .model
-        .vehicle_frequencies_hz
-        .iter()
-        .flatten()
-        .copied()
-        .collect();
-    vehicle_hz.sort_by(f64::total_cmp);
-    let min_force = f.min_force.iter().copied().fold(f64::INFINITY, f64::min);
-    let summary = RunSummary {
-        impact_factor: f.peaks.impact_factor(),
-        max_dynamic_displacement: f.peaks.max_dynamic,
-        max_static_displacement: f.peaks.max_static,
-        time_of_max_dynamic: f.peaks.time_of_max_dynamic,
-        steps: scenario.steps,
-        dt: scenario.dt,
-        method: scenario.method.name().to_string(),
-        frequencies_hz: scenario.model.bridge_frequencies_hz.clone(),
-        vehicle_frequencies_hz: vehicle_hz,
-        status: Status::Completed as i32,
-        failure_reason: String::new(),
-        simulated_time: scenario.steps as f64 * scenario.dt,
+    write_header(&mut sink, scenario, cfg, None)?;
+    let extremes = Extremes {
         max_acceleration: f.max_acceleration,
-        min_contact_force: if min_force.is_finite() {
-            min_force
-        } else {
-            0.0
-        },
-        decimation: scenario.record_every.min(u64::from(u32::MAX)) as u32,
-        stable_dt: scenario.stability.dt_max,
+        min_contact_force: f.min_force.iter().copied().fold(f64::INFINITY, f64::min),
     };
+    let summary = summary(
+        scenario,
+        &f.peaks,
+        &extremes,
+        scenario.steps,
+        Status::Completed,
+        String::new(),
+    );
     let t = crate::record::topics::time_ns(scenario.steps as f64 * scenario.dt);
     sink.write(ch, t, &summary)?;
     sink.finish()
