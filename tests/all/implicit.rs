@@ -147,29 +147,7 @@ fn agrees_with_the_explicit_coupled_method_at_small_dt() {
 
 // --- moving force at 10× the explicit limit ---
 
-const L: f64 = 30.0;
-const EI: f64 = 2.5e10;
-const M: f64 = 1.0e4;
-const P: f64 = 1.0e5;
-
-/// Frýba's modal series at midspan (tests/moving_force.rs), downward positive.
-fn closed_form_midspan(v: f64, t: f64, terms: usize) -> f64 {
-    let x = 0.5 * L;
-    (1..=terms)
-        .map(|n| {
-            let n = n as f64;
-            let w = (n * PI / L).powi(2) * (EI / M).sqrt();
-            let big = n * PI * v / L;
-            let time_part = if (w - big).abs() < 1e-9 * w {
-                // Resonance Ωₙ = ωₙ (α = 1 for n = 1): the limit of the quotient.
-                ((w * t).sin() / w - t * (w * t).cos()) / (2.0 * w)
-            } else {
-                ((big * t).sin() - big / w * (w * t).sin()) / (w * w - big * big)
-            };
-            2.0 * P / (M * L) * time_part * (n * PI * x / L).sin()
-        })
-        .sum()
-}
+use common::fryba::{midspan as closed_form_midspan, EI, L, M, P};
 
 #[test]
 fn moving_force_matches_fryba_at_ten_times_the_explicit_limit() {

@@ -1,32 +1,9 @@
 //! A constant force crossing an undamped simply supported beam against the
-//! closed-form modal series (Frýba, "Vibration of solids and structures under
-//! moving loads", §1.2): for 0 ≤ t ≤ L/v,
-//!
-//!   w(x,t) = Σₙ 2P/(mL) · [sin Ωₙt − (Ωₙ/ωₙ) sin ωₙt] / (ωₙ² − Ωₙ²) · sin(nπx/L),
-//!
-//! ωₙ = (nπ/L)²√(EI/m), Ωₙ = nπv/L (downward positive; vbi records up positive).
+//! closed-form modal series (Frýba; tests/common/fryba.rs).
 
 use crate::common;
 
-use std::f64::consts::PI;
-
-const L: f64 = 30.0;
-const EI: f64 = 2.5e10;
-const M: f64 = 1.0e4;
-const P: f64 = 1.0e5;
-
-fn closed_form_midspan(v: f64, t: f64, terms: usize) -> f64 {
-    let x = 0.5 * L;
-    (1..=terms)
-        .map(|n| {
-            let n = n as f64;
-            let w = (n * PI / L).powi(2) * (EI / M).sqrt();
-            let big = n * PI * v / L;
-            2.0 * P / (M * L) * ((big * t).sin() - big / w * (w * t).sin()) / (w * w - big * big)
-                * (n * PI * x / L).sin()
-        })
-        .sum()
-}
+use common::fryba::{midspan as closed_form_midspan, EI, L, P};
 
 #[test]
 fn midspan_history_and_daf_match_the_modal_series() {

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests: configs from strings, scenarios.
 #![allow(dead_code)]
 
+pub mod fryba;
 pub mod levy;
 
 use std::path::PathBuf;
