@@ -166,6 +166,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let replaces = plan.output.is_file();
     let outcome = vbi::run::execute(&scenario, &loaded, &opts)?;
     let s = &outcome.summary;
+    if let Some(w) = vbi::run::liftoff_warning(&scenario, s) {
+        eprintln!("warning: {w}");
+    }
     match plan.report {
         Report::Quiet => {}
         Report::Json => println!("{}", summary_json(&plan, &scenario, &outcome)?),
@@ -228,6 +231,11 @@ fn summary_json(
         "time_of_max_dynamic": s.time_of_max_dynamic,
         "max_acceleration": s.max_acceleration,
         "min_contact_force": s.min_contact_force,
+        "tensile_contacts": s.tensile_contacts,
+        "first_tensile_time": s.first_tensile_time,
+        "most_tensile_force": s.most_tensile_force,
+        "separations": s.separations,
+        "airborne_time": s.airborne_time,
         "steps": s.steps,
         "dt": s.dt,
         "stable_dt": scenario.stability.dt_max,

@@ -271,6 +271,21 @@ pub struct VehicleMotion {
     /// Position x [m] of the reference point at t = 0 (instead of `start_gap`).
     #[serde(default)]
     pub start_x: Option<f64>,
+    /// `bilateral` (default: tyres may pull, the seed's model) or
+    /// `unilateral` (compression only; wheels may leave the deck).
+    #[serde(default)]
+    pub contact: ContactKind,
+}
+
+/// The `contact` key of a vehicle.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactKind {
+    /// Tyres carry tension as well as compression (paper eq. 8).
+    #[default]
+    Bilateral,
+    /// Tyres carry compression only.
+    Unilateral,
 }
 
 /// Direction of travel.
@@ -285,7 +300,7 @@ pub enum Direction {
 }
 
 /// The motion keys, split off before the model keys are read.
-pub const MOTION_KEYS: [&str; 7] = [
+pub const MOTION_KEYS: [&str; 8] = [
     "type",
     "speed",
     "alpha",
@@ -293,6 +308,7 @@ pub const MOTION_KEYS: [&str; 7] = [
     "lane",
     "start_gap",
     "start_x",
+    "contact",
 ];
 
 /// `type = "moving-force"`.

@@ -5,7 +5,7 @@ use super::build::{check_non_negative, check_positive};
 use super::load::{nearest, ConfigError, LoadedConfig};
 use super::schema::*;
 use crate::model::vehicle::{
-    Axle, Car7Dof, Contact, ContactLaw, Corner, RigidBar, Vehicle, GRAVITY,
+    Axle, Car7Dof, Contact, ContactLaw, ContactModel, Corner, RigidBar, Vehicle, GRAVITY,
 };
 use crate::solver::problem::VehicleRun;
 use nalgebra::{DMatrix, DVector};
@@ -59,7 +59,11 @@ pub(super) fn vehicle_run(
     // `type` picked the model above; the rest is the motion.
     motion_table.remove("type");
     let motion: VehicleMotion = cfg.parse_table(&prefix, motion_table)?;
-    let vehicle = vehicle_model(cfg, &prefix, &kind, table)?;
+    let mut vehicle = vehicle_model(cfg, &prefix, &kind, table)?;
+    vehicle.contact = match motion.contact {
+        ContactKind::Bilateral => ContactModel::Bilateral,
+        ContactKind::Unilateral => ContactModel::Unilateral,
+    };
 
     let length = deck.1 - deck.0;
     let speed = match (motion.speed, motion.alpha) {

@@ -67,6 +67,30 @@ pub struct Vehicle {
     pub gravity: DVector<f64>,
     /// Contact points.
     pub contacts: Vec<Contact>,
+    /// Whether its tyres may pull on the deck (the seed's model) or carry
+    /// compression only ([`ContactModel`]).
+    pub contact: ContactModel,
+}
+
+/// How a tyre contact may carry force (docs/liftoff.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ContactModel {
+    /// The wheel stays glued to the deck: F_i may go tensile (paper eq. 8).
+    #[default]
+    Bilateral,
+    /// Compression only: F_i ≥ 0; while the gap is open the force is exactly
+    /// zero and the wheel (or the massless tyre end) moves freely.
+    Unilateral,
+}
+
+impl ContactModel {
+    /// The config name, `bilateral` or `unilateral`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bilateral => "bilateral",
+            Self::Unilateral => "unilateral",
+        }
+    }
 }
 
 /// A vehicle definition that does not describe a physical system.
@@ -250,6 +274,7 @@ impl Vehicle {
             stiffness,
             gravity,
             contacts,
+            contact: ContactModel::Bilateral,
         };
         if n > 0 && vehicle.ground_stiffness().cholesky().is_none() {
             return Err(VehicleError::Shape(

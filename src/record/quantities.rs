@@ -341,6 +341,24 @@ pub const QUANTITIES: &[Quantity] = &[
             field: |m| &mut m.on_bridge,
         },
     },
+    Quantity {
+        field: "in_contact",
+        unit: "",
+        live: false,
+        source: Source::WheelFlag {
+            read: |s| &s.in_contact,
+            field: |m| &mut m.in_contact,
+        },
+    },
+    Quantity {
+        field: "gap",
+        unit: "m",
+        live: true,
+        source: Source::Wheel {
+            read: |s| &s.gap,
+            field: |m| &mut m.gap,
+        },
+    },
 ];
 
 /// Fields written once per run, or by channels outside the per-step table,

@@ -122,6 +122,36 @@ impl RecordingInfo {
             line("max static displ. [m]", sig6(run.max_static_displacement));
             line("max acceleration [m/s²]", sig6(run.max_acceleration));
             line("min contact force [N]", sig6(run.min_contact_force));
+            if run.tensile_contacts > 0 {
+                line(
+                    "tensile contacts",
+                    format!(
+                        "{} ({} episodes), first at t = {} s, x = {} m (vehicle {} wheel {}); \
+                         most tensile {} N",
+                        run.tensile_contacts,
+                        run.tensile_episodes,
+                        sig6(run.first_tensile_time),
+                        sig6(run.first_tensile_x),
+                        run.first_tensile_vehicle,
+                        run.first_tensile_wheel,
+                        sig6(run.most_tensile_force)
+                    ),
+                );
+            } else {
+                line("tensile contacts", "0".to_owned());
+            }
+            if run.separations > 0 {
+                line(
+                    "separations",
+                    format!(
+                        "{}, first at t = {} s; airborne {} s (summed over wheels)",
+                        run.separations,
+                        sig6(run.first_separation_time),
+                        sig6(run.airborne_time)
+                    ),
+                );
+            }
+            line("max gap [m]", sig6(run.max_gap));
             line("bridge frequencies [Hz]", list6(&run.frequencies_hz));
             line(
                 "vehicle frequencies [Hz]",

@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use summary::{summary, Extremes};
+use summary::{summary, ContactEvents, Extremes};
 use thiserror::Error;
 
 use crate::record::proto::RunSummary;
@@ -266,6 +266,7 @@ pub fn execute(
     };
     let mut sinks = open_sinks(scenario, loaded, opts, scene.as_ref())?;
     let mut tracked = Tracked::default();
+    tracked.events.prepare(&scenario.model.problem);
     let bar = opts.progress.then(|| progress_bar(scenario.steps + 1));
     let started = Instant::now();
     let (steps, end) = match stepper_for(scenario) {
@@ -293,6 +294,7 @@ pub fn execute(
 struct Tracked {
     peaks: PeakTracker,
     extremes: Extremes,
+    events: ContactEvents,
 }
 
 /// The stepping loop: steps to the end (or a failure, or the interrupt),
@@ -331,6 +333,7 @@ fn drive(
         let w_static = probe.static_deflection(snap);
         tracked.peaks.update(snap.time, w, w_static);
         tracked.extremes.update(w_ddot, &snap.contact_force);
+        tracked.events.update(snap);
         let record = k % every == 0 || k == scenario.steps;
         let frame = k >= next_scene;
         if record || frame || k % CHECK_EVERY == 0 {
@@ -411,6 +414,7 @@ fn finish(
         scenario,
         &tracked.peaks,
         &tracked.extremes,
+        &tracked.events,
         steps,
         status,
         reason,
@@ -426,6 +430,33 @@ fn finish(
         End::Interrupted { time } => Err(RunError::Interrupted { time, path }),
         End::Failed(source) => Err(RunError::Solver { source, path }),
     }
+}
+
+/// What a run's summary says about wheels leaving the deck, as one warning
+/// line (docs/liftoff.md): tensile tyre forces of the bilateral model, which
+/// a real tyre cannot carry. `None` when no tyre force went tensile.
+pub fn liftoff_warning(scenario: &Scenario, s: &RunSummary) -> Option<String> {
+    if s.tensile_contacts == 0 {
+        return None;
+    }
+    let (v, w) = (s.first_tensile_vehicle, s.first_tensile_wheel);
+    let kind = scenario
+        .model
+        .problem
+        .traffic
+        .get(v as usize)
+        .map_or("?", |run| run.vehicle.kind.as_str());
+    Some(format!(
+        "a tyre force went tensile: first at t = {:.6} s, x = {:.4} m, vehicle {v} ({kind}) \
+         wheel {w}; {} contact(s), {} episode(s), most tensile {:.4e} N. A tyre cannot pull \
+         the deck down: past that time the bilateral answer is not physical; set \
+         vehicles.{v}.contact = \"unilateral\" to let wheels leave the deck",
+        s.first_tensile_time,
+        s.first_tensile_x,
+        s.tensile_contacts,
+        s.tensile_episodes,
+        s.most_tensile_force
+    ))
 }
 
 fn progress_bar(len: u64) -> indicatif::ProgressBar {

@@ -5,6 +5,99 @@
 use crate::config::Scenario;
 use crate::record::proto::{RunSummary, Status};
 use crate::solver::probe::PeakTracker;
+use crate::solver::problem::{Problem, Snapshot};
+
+/// Lift-off figures tracked on every step (docs/liftoff.md): tensile forces
+/// of bilateral tyres, separations of unilateral ones. Sized once by
+/// [`ContactEvents::prepare`]; [`ContactEvents::update`] allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub(super) struct ContactEvents {
+    /// Per contact: a tyre (force contacts never count).
+    tyre: Vec<bool>,
+    /// Per contact: tensile at the previous step; ever tensile.
+    tensile_now: Vec<bool>,
+    tensile_ever: Vec<bool>,
+    /// Per contact: in contact at the previous step.
+    touching: Vec<bool>,
+    pub tensile_episodes: u32,
+    /// (time [s], x [m], flat contact index) of the first tensile force.
+    pub first_tensile: Option<(f64, f64, usize)>,
+    pub most_tensile_force: f64,
+    pub separations: u32,
+    pub first_separation_time: Option<f64>,
+    /// Steps spent separated, summed over the contacts.
+    pub separated_steps: u64,
+    pub max_gap: f64,
+}
+
+impl ContactEvents {
+    /// Sizes the tracker for `problem`'s contacts, every one touching.
+    pub fn prepare(&mut self, problem: &Problem) {
+        self.tyre = problem
+            .traffic
+            .iter()
+            .flat_map(|run| {
+                run.vehicle
+                    .contacts
+                    .iter()
+                    .map(|c| matches!(c.law, crate::model::vehicle::ContactLaw::Tyre { .. }))
+            })
+            .collect();
+        let nt = self.tyre.len();
+        self.tensile_now = vec![false; nt];
+        self.tensile_ever = vec![false; nt];
+        self.touching = vec![true; nt];
+    }
+
+    /// Takes one step's contact forces, flags and gaps.
+    pub fn update(&mut self, snap: &Snapshot) {
+        for ci in 0..self.tyre.len() {
+            if !self.tyre[ci] {
+                continue;
+            }
+            let f = snap.contact_force[ci];
+            let tensile = f < 0.0;
+            if tensile {
+                if !self.tensile_now[ci] {
+                    self.tensile_episodes += 1;
+                }
+                if self.first_tensile.is_none() {
+                    self.first_tensile = Some((snap.time, snap.contact_x[ci], ci));
+                }
+                self.tensile_ever[ci] = true;
+                self.most_tensile_force = self.most_tensile_force.min(f);
+            }
+            self.tensile_now[ci] = tensile;
+            let touching = snap.in_contact[ci];
+            if !touching {
+                if self.touching[ci] {
+                    self.separations += 1;
+                    self.first_separation_time.get_or_insert(snap.time);
+                }
+                self.separated_steps += 1;
+            }
+            self.touching[ci] = touching;
+            self.max_gap = self.max_gap.max(snap.gap[ci]);
+        }
+    }
+
+    /// Contacts that were ever tensile.
+    pub fn tensile_contacts(&self) -> u32 {
+        self.tensile_ever.iter().filter(|&&t| t).count() as u32
+    }
+}
+
+/// (vehicle, wheel) of flat contact index `ci` of `problem`.
+fn vehicle_wheel(problem: &Problem, mut ci: usize) -> (u32, u32) {
+    for (vi, run) in problem.traffic.iter().enumerate() {
+        let n = run.vehicle.contacts.len();
+        if ci < n {
+            return (vi as u32, ci as u32);
+        }
+        ci -= n;
+    }
+    (0, 0)
+}
 
 /// Extremes tracked on every step besides the probe's peaks.
 #[derive(Clone, Copy, Debug)]
@@ -39,6 +132,7 @@ pub(super) fn summary(
     scenario: &Scenario,
     peaks: &PeakTracker,
     extremes: &Extremes,
+    events: &ContactEvents,
     steps: u64,
     status: Status,
     failure_reason: String,
@@ -51,6 +145,8 @@ pub(super) fn summary(
         .copied()
         .collect();
     vehicle_hz.sort_by(f64::total_cmp);
+    let (first_tensile_time, first_tensile_x, ci) = events.first_tensile.unwrap_or((0.0, 0.0, 0));
+    let (first_tensile_vehicle, first_tensile_wheel) = vehicle_wheel(&scenario.model.problem, ci);
     RunSummary {
         impact_factor: peaks.impact_factor(),
         max_dynamic_displacement: peaks.max_dynamic,
@@ -72,5 +168,16 @@ pub(super) fn summary(
         },
         decimation: scenario.record_every.min(u64::from(u32::MAX)) as u32,
         stable_dt: scenario.stability.dt_max,
+        tensile_contacts: events.tensile_contacts(),
+        tensile_episodes: events.tensile_episodes,
+        first_tensile_time,
+        first_tensile_x,
+        first_tensile_vehicle,
+        first_tensile_wheel,
+        most_tensile_force: events.most_tensile_force,
+        separations: events.separations,
+        first_separation_time: events.first_separation_time.unwrap_or(0.0),
+        airborne_time: events.separated_steps as f64 * scenario.dt,
+        max_gap: events.max_gap,
     }
 }

@@ -29,6 +29,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::model::{LineSegment, ShapeSample};
+use crate::solver::contact::ContactState;
 use crate::solver::dense::{dot, dot4, dot4x3, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
@@ -94,6 +95,13 @@ pub struct CoupledStepper<'a> {
     vehicles: Vec<VehicleBlock>,
     /// Tyre contacts with c_t > 0: the rank of the damping update.
     damped: Vec<usize>,
+    /// Positions in `damped` of the contacts in the update this step (all of
+    /// them unless a unilateral tyre has separated).
+    woodbury: Vec<usize>,
+    /// Which contacts touch the deck (docs/liftoff.md).
+    contact: ContactState,
+    /// Per contact: compression δ = w + r − u this step [m] (unilateral runs).
+    compression: Vec<f64>,
     /// Constant part of the capacitance, D⁻¹ + ℓ_aᵀ B_v⁻¹ ℓ_b (m×m).
     s_const: Vec<f64>,
     d_prev: Vec<f64>,
@@ -215,6 +223,7 @@ impl<'a> CoupledStepper<'a> {
             .iter()
             .map(|c| problem.traffic[c.vehicle].contact_y(c.local))
             .collect();
+        let contact = ContactState::new(problem, &contacts, dt);
         let mut stepper = Self {
             problem,
             dt,
@@ -228,7 +237,10 @@ impl<'a> CoupledStepper<'a> {
             alpha,
             beta,
             vehicles,
+            woodbury: (0..m).collect(),
             damped,
+            contact,
+            compression: vec![0.0; nt],
             s_const,
             d_prev: vec![0.0; n],
             d_curr: vec![0.0; n],
@@ -476,6 +488,24 @@ impl<'a> CoupledStepper<'a> {
             };
         }
 
+        if self.contact.any_unilateral() {
+            self.unilateral_step(t);
+            self.contact
+                .fill_snapshot(&mut self.snapshot, &self.compression);
+            self.contact.relax();
+        } else {
+            self.solve_next();
+            self.fill_snapshot(t);
+        }
+        std::mem::swap(&mut self.d_prev, &mut self.d_curr);
+        std::mem::swap(&mut self.d_curr, &mut self.d_next);
+        self.step += 1;
+    }
+
+    /// δₙ₊₁ from the step's force coefficients: the predictor u = B⁻¹ rhs,
+    /// then the Woodbury correction of the damped contacts in the update.
+    fn solve_next(&mut self) {
+        let r = self.r;
         // Predictor u = B⁻¹ rhs with B the block-diagonal part.
         self.rhs.fill(0.0);
         for ci in 0..self.contacts.len() {
@@ -485,8 +515,9 @@ impl<'a> CoupledStepper<'a> {
             }
         }
         for j in 0..r {
-            self.d_next[j] =
-                self.alpha[j] * y[j] + self.beta[j] * yp[j] + self.lhs_inv_modal[j] * self.rhs[j];
+            self.d_next[j] = self.alpha[j] * self.d_curr[j]
+                + self.beta[j] * self.d_prev[j]
+                + self.lhs_inv_modal[j] * self.rhs[j];
         }
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
@@ -506,22 +537,62 @@ impl<'a> CoupledStepper<'a> {
                 }
             }
         }
-        if !self.damped.is_empty() {
+        if !self.woodbury.is_empty() {
             self.woodbury_correction();
         }
+    }
 
-        self.fill_snapshot(t);
-        std::mem::swap(&mut self.d_prev, &mut self.d_curr);
-        std::mem::swap(&mut self.d_curr, &mut self.d_next);
-        self.step += 1;
+    /// The step under unilateral contact (docs/liftoff.md): separated
+    /// contacts whose gap has closed touch again; the step is solved with
+    /// the active contacts; an active unilateral contact whose force in that
+    /// trial state is tensile separates, and the step is solved again
+    /// without it. Contacts only leave the set within a step, so this ends
+    /// after at most nt + 1 solves.
+    fn unilateral_step(&mut self, t: f64) {
+        for ci in 0..self.contacts.len() {
+            if self.contacts[ci].is_tyre {
+                self.compression[ci] = self.w[ci] + self.road[ci] - self.u[ci];
+            }
+        }
+        self.contact.close_gaps(&self.compression);
+        loop {
+            self.drop_inactive();
+            self.solve_next();
+            self.fill_snapshot(t);
+            if !self
+                .contact
+                .release_tensile(&self.snapshot.contact_force, &self.compression)
+            {
+                break;
+            }
+        }
+    }
+
+    /// Zeroes the force coefficients of the separated contacts and keeps
+    /// only the active damped ones in the Woodbury update.
+    fn drop_inactive(&mut self) {
+        for ci in 0..self.contacts.len() {
+            if !self.contact.is_active(ci) {
+                self.coef[ci] = 0.0;
+            }
+        }
+        self.woodbury.clear();
+        for (a, &ca) in self.damped.iter().enumerate() {
+            if self.contact.is_active(ca) {
+                self.woodbury.push(a);
+            }
+        }
     }
 
     /// δ₊ = u − W (D⁻¹ + Gᵀ W)⁻¹ Gᵀ u with W = B⁻¹ G = (L∘ψ, −B_v⁻¹ℓ),
     /// D = diag(c_t/2Δt): the exact solve of the rank-m tyre-damping update.
     fn woodbury_correction(&mut self) {
         let r = self.r;
-        let m = self.damped.len();
-        for (a, &ca) in self.damped.iter().enumerate() {
+        // S is formed on the contacts in the update (`woodbury`, all damped
+        // ones unless some separated) with stride m; `s_const` has stride m_all.
+        let (m, m_all) = (self.woodbury.len(), self.damped.len());
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let ca = self.damped[pa];
             let psi = &self.psi[ca * r..(ca + 1) * r];
             for ((lp, &l), &p) in self.lpsi[a * r..(a + 1) * r]
                 .iter_mut()
@@ -531,11 +602,13 @@ impl<'a> CoupledStepper<'a> {
                 *lp = l * p;
             }
         }
-        for (a, &ca) in self.damped.iter().enumerate() {
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let ca = self.damped[pa];
             let psi = &self.psi[ca * r..(ca + 1) * r];
             for b in 0..=a {
+                let pb = self.woodbury[b];
                 self.s[a * m + b] =
-                    self.s_const[a * m + b] + dot4(psi, &self.lpsi[b * r..(b + 1) * r]);
+                    self.s_const[pa * m_all + pb] + dot4(psi, &self.lpsi[b * r..(b + 1) * r]);
             }
             let c = &self.contacts[ca];
             let o = r + c.dof_offset;
@@ -548,7 +621,7 @@ impl<'a> CoupledStepper<'a> {
         if factor_small(&mut self.s, &mut self.inv_diag, m) {
             solve_small(&self.s, &self.inv_diag, &mut self.lambda, m);
         } else {
-            self.lambda.fill(f64::NAN);
+            self.lambda[..m].fill(f64::NAN);
         }
         for b in 0..m {
             let lb = self.lambda[b];
@@ -558,7 +631,7 @@ impl<'a> CoupledStepper<'a> {
             {
                 *d -= lb * w;
             }
-            let cb = self.damped[b];
+            let cb = self.damped[self.woodbury[b]];
             let o = r + self.contacts[cb].dof_offset;
             for (d, w) in self.d_next[o..].iter_mut().zip(&self.lhs_inv_ell[cb]) {
                 *d += lb * w;
@@ -591,6 +664,7 @@ impl<'a> CoupledStepper<'a> {
                 let psi = &self.psi[ci * r..(ci + 1) * r];
                 let w = self.w[ci];
                 snap.deck_displacement[ci] = w;
+                snap.gap[ci] = (self.u[ci] - w - self.road[ci]).max(0.0);
                 let w_dot = dot4(psi, &snap.q_dot) + self.conv[ci];
                 let o = c.dof_offset;
                 let u_dot = dot(&c.ell, &snap.z_dot[o..o + c.ndv]);

@@ -190,6 +190,12 @@ pub struct Snapshot {
     pub roughness: Vec<f64>,
     /// Per contact: whether the contact is on the deck.
     pub on_bridge: Vec<bool>,
+    /// Per contact: whether the tyre touches the road (always, under the
+    /// bilateral model; docs/liftoff.md).
+    pub in_contact: Vec<bool>,
+    /// Per contact: gap between the tyre's free end and the road [m]; 0 in
+    /// contact. Bilateral: max(0, u − w − r), the stretch a glued tyre hides.
+    pub gap: Vec<f64>,
 }
 
 impl Snapshot {
@@ -213,6 +219,8 @@ impl Snapshot {
             deck_displacement: vec![0.0; nt],
             roughness: vec![0.0; nt],
             on_bridge: vec![false; nt],
+            in_contact: vec![true; nt],
+            gap: vec![0.0; nt],
         }
     }
 

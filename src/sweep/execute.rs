@@ -321,6 +321,7 @@ fn summary_recording(
         },
         decimation: scenario.record_every.min(u64::from(u32::MAX)) as u32,
         stable_dt: scenario.stability.dt_max,
+        ..RunSummary::default()
     };
     let t = crate::record::topics::time_ns(scenario.steps as f64 * scenario.dt);
     sink.write(ch, t, &summary)?;

@@ -102,6 +102,7 @@ fn contacts(i: usize, k: u64) -> WheelContacts {
                 roughness: 2e-3 * (0.7 * x).sin(),
                 on_bridge,
                 static_force: 4.9e4,
+                ..Default::default()
             }
         })
         .collect();
@@ -126,6 +127,7 @@ fn run_summary() -> RunSummary {
         min_contact_force: 4.7e4,
         decimation: 10,
         stable_dt: 2.0e-4,
+        ..RunSummary::default()
     }
 }
 

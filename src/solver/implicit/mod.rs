@@ -196,6 +196,7 @@ impl<'a> ImplicitStepper<'a> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SolverError::TimeStep { dt });
         }
+        crate::solver::contact::require_bilateral(problem, "coupled-implicit")?;
         let params = AlphaParameters::for_rho_inf(rho_inf).ok_or(SolverError::Unsupported {
             method: "coupled-implicit",
             reason: "solver.rho_inf must be in [0, 1]",
@@ -623,6 +624,7 @@ impl<'a> ImplicitStepper<'a> {
         snap.z_ddot.copy_from_slice(&self.a[r..]);
         snap.contact_force.copy_from_slice(&self.force);
         snap.deck_displacement.copy_from_slice(&self.deck_w);
+        crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
     }
 
     /// The complete state at the time of the last [`Self::step`].

@@ -187,6 +187,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         settings: IterationSettings,
         bridge: B,
     ) -> Result<Self, SolverError> {
+        crate::solver::contact::require_bilateral(problem, "uncoupled")?;
         let contacts = problem.flat_contacts();
         let nt = contacts.len();
         let velocity = contacts
@@ -353,6 +354,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .state_into(&mut snap.z, &mut snap.z_dot, &mut snap.z_ddot);
         snap.contact_force.copy_from_slice(&self.force);
         snap.deck_displacement.copy_from_slice(&self.w);
+        crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
     }
 }
 

@@ -1,0 +1,222 @@
+//! Unilateral tyre contact: which wheels touch the deck this step
+//! (docs/liftoff.md).
+//!
+//! A tyre is a spring k_t and damper c_t in parallel between the wheel point
+//! u = ℓᵀZ and its lower end, which sits on the road while the wheel is in
+//! contact. With δ = w + r − u the compression the road imposes, the contact
+//! force is F = k_t δ + c_t δ̇ (eq. 8). Under the `unilateral` model the tyre
+//! carries compression only:
+//!
+//! - an active contact stays active while its force, computed from the
+//!   step's trial state, is ≥ 0; a tensile trial force separates it;
+//! - a separated tyre's massless lower end relaxes freely,
+//!   k_t e + c_t ė = 0, so its compression e decays as exp(−k_t t / c_t)
+//!   (at once when c_t = 0), and its force is exactly zero;
+//! - it touches again when the road reaches that end, δ ≥ e: the gap
+//!   e − δ has closed.
+//!
+//! The steppers own the solve; this module owns the per-contact state and the
+//! decisions, so each stepper needs only a few hooks. Nothing here allocates
+//! after [`ContactState::new`].
+//!
+//! Not for: the contact geometry (ψ, roughness under the wheel), which the
+//! steppers evaluate.
+
+use crate::model::vehicle::ContactModel;
+use crate::solver::problem::{ContactRef, Problem, Snapshot};
+
+/// Most passes of an active-set loop per step before it is declared cycling:
+/// every pass that changes the set flips at least one of the nt contacts, and
+/// a consistent set is normally found in one or two.
+pub const MAX_ACTIVE_SET_PASSES: u32 = 32;
+
+/// The per-contact state of the unilateral contacts of a problem.
+#[derive(Clone, Debug)]
+pub struct ContactState {
+    /// Per contact: whether it follows the unilateral law (a tyre of a
+    /// vehicle with `contact = "unilateral"`).
+    unilateral: Vec<bool>,
+    /// Whether any contact does.
+    any: bool,
+    /// Per contact: in contact with the road during the current step.
+    active: Vec<bool>,
+    /// Per contact: compression e [m] of a separated tyre's free end.
+    free_end: Vec<f64>,
+    /// Per contact: the end's decay over one step, exp(−k_t Δt / c_t) [-].
+    decay: Vec<f64>,
+}
+
+impl ContactState {
+    /// Every contact active, none separated.
+    pub(crate) fn new(problem: &Problem, contacts: &[ContactRef], dt: f64) -> Self {
+        let unilateral: Vec<bool> = contacts
+            .iter()
+            .map(|c| {
+                c.is_tyre && problem.traffic[c.vehicle].vehicle.contact == ContactModel::Unilateral
+            })
+            .collect();
+        let decay = contacts
+            .iter()
+            .map(|c| {
+                if c.is_tyre && c.ct > 0.0 {
+                    (-c.kt * dt / c.ct).exp()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Self {
+            any: unilateral.iter().any(|&u| u),
+            active: vec![true; unilateral.len()],
+            free_end: vec![0.0; unilateral.len()],
+            unilateral,
+            decay,
+        }
+    }
+
+    /// Whether any contact may separate (else every hook is a no-op and the
+    /// stepper runs the bilateral model unchanged).
+    pub fn any_unilateral(&self) -> bool {
+        self.any
+    }
+
+    /// Whether contact `ci` is active this step.
+    #[inline]
+    pub fn is_active(&self, ci: usize) -> bool {
+        self.active[ci]
+    }
+
+    /// The activity flags of every contact.
+    pub fn active(&self) -> &[bool] {
+        &self.active
+    }
+
+    /// Start of a step: a separated contact whose gap has closed, δ ≥ e,
+    /// touches again (tentatively: its trial force still decides).
+    /// `compression[ci]` is δ = w + r − u at the step's time [m].
+    pub fn close_gaps(&mut self, compression: &[f64]) {
+        for ci in 0..self.active.len() {
+            if self.unilateral[ci] && !self.active[ci] && compression[ci] >= self.free_end[ci] {
+                self.active[ci] = true;
+            }
+        }
+    }
+
+    /// Separates the active unilateral contacts whose trial force is
+    /// tensile; their free end starts at the compression δ they had.
+    /// Returns whether any separated (the step must then be solved again).
+    pub fn release_tensile(&mut self, force: &[f64], compression: &[f64]) -> bool {
+        let mut changed = false;
+        for ci in 0..self.active.len() {
+            if self.unilateral[ci] && self.active[ci] && force[ci] < 0.0 {
+                self.active[ci] = false;
+                self.free_end[ci] = compression[ci];
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// One pass of an active-set loop (implicit and uncoupled methods, whose
+    /// forces are solved together with the state): contact ci is active iff
+    /// its gap is closed (δ ≥ e, e = 0 unless it was separated at the start
+    /// of the step) and its trial force is ≥ 0. `free_start[ci]` is e at the
+    /// start of the step. Returns whether the set changed.
+    pub fn update_active_set(
+        &mut self,
+        force: &[f64],
+        compression: &[f64],
+        free_start: &[f64],
+    ) -> bool {
+        let mut changed = false;
+        for ci in 0..self.active.len() {
+            if !self.unilateral[ci] {
+                continue;
+            }
+            let now = if self.active[ci] {
+                force[ci] >= 0.0
+            } else {
+                compression[ci] >= free_start[ci]
+            };
+            if now != self.active[ci] {
+                self.active[ci] = now;
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// Compressions e of the separated free ends [m] (0 for active contacts).
+    pub fn free_ends(&self) -> &[f64] {
+        &self.free_end
+    }
+
+    /// End of a step of length Δt: a separated tyre's free end relaxes
+    /// (exactly, e ← e·exp(−k_t Δt / c_t)); an active one has none.
+    pub fn relax(&mut self) {
+        for ci in 0..self.active.len() {
+            self.free_end[ci] = if self.active[ci] {
+                0.0
+            } else {
+                self.free_end[ci] * self.decay[ci]
+            };
+        }
+    }
+
+    /// Records `in_contact` and the gap e − δ of every contact into `snap`
+    /// (`compression[ci]` = δ at the snapshot's time), and zeroes the force of
+    /// the separated ones.
+    pub fn fill_snapshot(&self, snap: &mut Snapshot, compression: &[f64]) {
+        for ci in 0..self.active.len() {
+            snap.in_contact[ci] = self.active[ci];
+            if !self.active[ci] {
+                snap.contact_force[ci] = 0.0;
+                snap.gap[ci] = (self.free_end[ci] - compression[ci]).max(0.0);
+            } else {
+                snap.gap[ci] = 0.0;
+            }
+        }
+    }
+}
+
+/// The gap of a bilateral tyre: how far its spring would have to stretch
+/// past its unloaded length, max(0, u − w − r) [m] (0 while it is
+/// compressed). What a glued wheel hides: > 0 exactly when the spring pulls.
+pub(crate) fn bilateral_gaps_into(contacts: &[ContactRef], snap: &mut Snapshot) {
+    for (ci, c) in contacts.iter().enumerate() {
+        snap.gap[ci] = if c.is_tyre {
+            let o = c.dof_offset;
+            let u: f64 = c
+                .ell
+                .iter()
+                .zip(&snap.z[o..o + c.ndv])
+                .map(|(l, z)| l * z)
+                .sum();
+            (u - snap.deck_displacement[ci] - snap.roughness[ci]).max(0.0)
+        } else {
+            0.0
+        };
+    }
+}
+
+/// Refuses a problem with unilateral contacts for a method whose solve keeps
+/// every tyre in its matrices (the implicit and uncoupled methods): running
+/// it bilateral instead would silently answer another question.
+pub(crate) fn require_bilateral(
+    problem: &Problem,
+    method: &'static str,
+) -> Result<(), crate::solver::SolverError> {
+    let unilateral = problem
+        .traffic
+        .iter()
+        .any(|run| run.vehicle.contact == ContactModel::Unilateral);
+    if unilateral {
+        return Err(crate::solver::SolverError::Unsupported {
+            method,
+            reason: "vehicles with contact = \"unilateral\" need solver.method = \"coupled\" \
+                     (this method keeps every tyre in contact); use the coupled method or \
+                     set contact = \"bilateral\"",
+        });
+    }
+    Ok(())
+}
