@@ -18,6 +18,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // A directory here makes cargo re-run when any file below it changes.
     println!("cargo:rerun-if-changed={SCHEMA_DIR}");
     println!("cargo:rerun-if-changed={FOXGLOVE_DIR}");
+    // Worktrees sharing one build dir (CARGO_BUILD_BUILD_DIR) share this
+    // script's OUT_DIR: a build from another checkout (another PWD) must
+    // regenerate the types from its own schemas rather than reuse these,
+    // and each checkout writes below its own path (see `gen_dir`).
+    println!("cargo:rerun-if-env-changed=PWD");
     let manifest_dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
     std::env::set_current_dir(&manifest_dir)?;
     if !Path::new(SCHEMA_DIR).is_dir() {
@@ -32,7 +37,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
 
-    let out_dir = PathBuf::from(std::env::var("OUT_DIR")?);
+    let out_dir = gen_dir()?;
+    std::fs::create_dir_all(&out_dir)?;
     let mut fds = compile(
         &proto_files(SCHEMA_DIR)?,
         &out_dir.join("vbi_descriptor.bin"),
@@ -51,8 +57,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ".vbi.RunSummary.status",
             "#[serde(serialize_with = \"crate::record::proto::serialize_status\")]",
         )
+        .out_dir(&out_dir)
         .compile_fds(fds)?;
     Ok(())
+}
+
+/// `$OUT_DIR$CARGO_MANIFEST_DIR`, where `src/record/proto.rs` includes the
+/// generated files from: one directory per checkout, so checkouts sharing a
+/// build dir (hence this script's OUT_DIR) never read each other's types.
+fn gen_dir() -> Result<PathBuf, Box<dyn std::error::Error>> {
+    let out = std::env::var("OUT_DIR")?;
+    let manifest = std::env::var("CARGO_MANIFEST_DIR")?;
+    Ok(PathBuf::from(format!("{out}{manifest}")))
 }
 
 /// Compiles `files` (with their imports and source info) and writes the

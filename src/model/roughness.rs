@@ -499,6 +499,27 @@ impl RoughnessSeries {
         })
     }
 
+    /// One sine, r(x) = `amplitude` · sin(2π x / `wavelength`) \[m\], over the
+    /// travel range [x_start, x_end] \[m\]: the harmonic deck of closed-form
+    /// tests (lift-off of a sprung mass). The period L_c is the smallest
+    /// whole number of wavelengths covering the range.
+    pub fn sine(amplitude: f64, wavelength: f64, x_start: f64, x_end: f64) -> Self {
+        let waves = ((x_end - x_start) / wavelength).ceil().max(1.0);
+        let n = 1.0 / wavelength;
+        Self {
+            harmonics: vec![Harmonic {
+                n,
+                amplitude,
+                phase: 0.5 * PI,
+            }],
+            k_first: waves as usize,
+            period: waves * wavelength,
+            n_max: n,
+            x_start,
+            x_end,
+        }
+    }
+
     /// The harmonics, in increasing n.
     pub fn harmonics(&self) -> &[Harmonic] {
         &self.harmonics

@@ -7,7 +7,11 @@
 
 // Generated code: prost emits the schema comments verbatim as doc comments.
 mod generated {
-    include!(concat!(env!("OUT_DIR"), "/vbi.rs"));
+    include!(concat!(
+        env!("OUT_DIR"),
+        env!("CARGO_MANIFEST_DIR"),
+        "/vbi.rs"
+    ));
 }
 
 pub use generated::*;
@@ -17,21 +21,31 @@ pub use generated::*;
 /// schemas in `schemas/foxglove/`; timestamps are `prost_types` ones.
 #[allow(missing_docs)]
 pub mod foxglove {
-    include!(concat!(env!("OUT_DIR"), "/foxglove.rs"));
+    include!(concat!(
+        env!("OUT_DIR"),
+        env!("CARGO_MANIFEST_DIR"),
+        "/foxglove.rs"
+    ));
 }
 
 /// Encoded `google.protobuf.FileDescriptorSet` of every `vbi` schema file and
 /// its imports (with source info, so field comments and units are in every
 /// recording). Each MCAP schema record holds the part of it that its message
 /// type needs ([`DescriptorIndex::schema_for`]).
-pub const FILE_DESCRIPTOR_SET: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/vbi_descriptor.bin"));
+pub const FILE_DESCRIPTOR_SET: &[u8] = include_bytes!(concat!(
+    env!("OUT_DIR"),
+    env!("CARGO_MANIFEST_DIR"),
+    "/vbi_descriptor.bin"
+));
 
 /// Encoded `google.protobuf.FileDescriptorSet` of the vendored Foxglove
 /// schemas (`schemas/foxglove/`) and their imports
 /// (`google/protobuf/timestamp.proto`, `duration.proto`).
-pub const FOXGLOVE_DESCRIPTOR_SET: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/foxglove_descriptor.bin"));
+pub const FOXGLOVE_DESCRIPTOR_SET: &[u8] = include_bytes!(concat!(
+    env!("OUT_DIR"),
+    env!("CARGO_MANIFEST_DIR"),
+    "/foxglove_descriptor.bin"
+));
 
 /// The message types of a `FileDescriptorSet`, and for each the minimal
 /// set an MCAP schema record needs (the file that defines it plus its

@@ -449,6 +449,26 @@ impl<'a> CoupledStepper<'a> {
         };
     }
 
+    /// Lifts vehicle `vehicle` by `height` [m] (every translational dof,
+    /// those gravity acts on) and releases it at rest in free fall at t = 0:
+    /// δ₀ += height, δ₋Δₜ = δ₀ − g Δt²/2 (a diagonal mass matrix assumed).
+    /// The drop test of docs/liftoff.md.
+    /// Call before the first [`Self::step`].
+    pub fn release_vehicle(&mut self, vehicle: usize, height: f64) {
+        let vb = &self.vehicles[vehicle];
+        let mass = &self.problem.traffic[vehicle].vehicle.mass;
+        let h2 = 0.5 * self.dt * self.dt;
+        for k in 0..vb.ndv {
+            if vb.gravity[k] != 0.0 {
+                let i = vb.offset + k;
+                // Gravity per unit mass of this dof: F_g,k / M_kk = −g.
+                let g = vb.gravity[k] / mass[(k, k)];
+                self.d_curr[i] += height;
+                self.d_prev[i] = self.d_curr[i] + h2 * g;
+            }
+        }
+    }
+
     /// Time step Δt [s].
     pub fn dt(&self) -> f64 {
         self.dt

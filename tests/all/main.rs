@@ -22,6 +22,7 @@ mod fem_gmsh;
 mod fem_shell;
 mod golden;
 mod implicit;
+mod liftoff;
 mod moving_force;
 mod multispan;
 mod no_alloc;
