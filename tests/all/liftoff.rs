@@ -146,18 +146,19 @@ fn bilateral_force_amplitude_and_liftoff_threshold_match_the_closed_form() {
 #[test]
 fn below_the_threshold_unilateral_is_bilateral_bit_for_bit() {
     let a_star = M * G / force_per_amplitude();
-    // The start-up transient (from rest on the road) adds to the steady
-    // swing: at 0.9 A* the bilateral force stays compressive from the first
-    // step, the condition for the two models to coincide.
-    let a = 0.9 * a_star;
+    // The start-up transient (from rest on the road) swings the force
+    // 25 % past its steady amplitude (at 0.9 A* the bilateral force reaches
+    // −607 N in the first second): at 0.75 A* it stays compressive from the
+    // first step, the condition for the two models to coincide.
+    let a = 0.75 * a_star;
     let bi = ride("liftoff_below_bi", "bilateral", a, STEPS);
     let uni = ride("liftoff_below_uni", "unilateral", a, STEPS);
     let min = bi.iter().map(|s| s.force).fold(f64::INFINITY, f64::min);
     eprintln!(
-        "0.9 A*: smallest bilateral force {min:.3} N (mg = {:.1} N)",
+        "0.75 A*: smallest bilateral force {min:.3} N (mg = {:.1} N)",
         M * G
     );
-    assert!(min > 0.0, "0.9 A* never pulls");
+    assert!(min > 0.0, "0.75 A* never pulls");
     assert!(uni.iter().all(|s| s.in_contact));
     for (b, u) in bi.iter().zip(&uni) {
         assert_eq!(b.force.to_bits(), u.force.to_bits(), "t = {}", b.t);
@@ -514,10 +515,23 @@ fn unilateral_steps_allocate_nothing() {
         let mut separated = 0;
         for _ in 0..sc.steps {
             stepper.step();
-            separated += stepper.snapshot().in_contact.iter().filter(|c| !**c).count();
+            separated += stepper
+                .snapshot()
+                .in_contact
+                .iter()
+                .filter(|c| !**c)
+                .count();
         }
         let after = crate::alloc::allocations();
-        assert!(separated > 0, "{config}: the counted steps include separations");
-        assert_eq!(after - before, 0, "{config}: {} allocations", after - before);
+        assert!(
+            separated > 0,
+            "{config}: the counted steps include separations"
+        );
+        assert_eq!(
+            after - before,
+            0,
+            "{config}: {} allocations",
+            after - before
+        );
     }
 }
