@@ -22,13 +22,11 @@
 //! Not for: the contact geometry (ψ, roughness under the wheel), which the
 //! steppers evaluate.
 
+// Index loops walk several per-contact arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use crate::model::vehicle::ContactModel;
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
-
-/// Most passes of an active-set loop per step before it is declared cycling:
-/// every pass that changes the set flips at least one of the nt contacts, and
-/// a consistent set is normally found in one or two.
-pub const MAX_ACTIVE_SET_PASSES: u32 = 32;
 
 /// The per-contact state of the unilateral contacts of a problem.
 #[derive(Clone, Debug)]
@@ -115,40 +113,6 @@ impl ContactState {
             }
         }
         changed
-    }
-
-    /// One pass of an active-set loop (implicit and uncoupled methods, whose
-    /// forces are solved together with the state): contact ci is active iff
-    /// its gap is closed (δ ≥ e, e = 0 unless it was separated at the start
-    /// of the step) and its trial force is ≥ 0. `free_start[ci]` is e at the
-    /// start of the step. Returns whether the set changed.
-    pub fn update_active_set(
-        &mut self,
-        force: &[f64],
-        compression: &[f64],
-        free_start: &[f64],
-    ) -> bool {
-        let mut changed = false;
-        for ci in 0..self.active.len() {
-            if !self.unilateral[ci] {
-                continue;
-            }
-            let now = if self.active[ci] {
-                force[ci] >= 0.0
-            } else {
-                compression[ci] >= free_start[ci]
-            };
-            if now != self.active[ci] {
-                self.active[ci] = now;
-                changed = true;
-            }
-        }
-        changed
-    }
-
-    /// Compressions e of the separated free ends [m] (0 for active contacts).
-    pub fn free_ends(&self) -> &[f64] {
-        &self.free_end
     }
 
     /// End of a step of length Δt: a separated tyre's free end relaxes

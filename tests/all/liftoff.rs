@@ -307,11 +307,11 @@ fn history(scenario: &Scenario) -> (Vec<f64>, Vec<(f64, usize, f64)>) {
         stepper.advance().expect("step");
         let s = stepper.snapshot();
         w.push(scenario.model.probe.dynamic(s).0);
-        for ci in 0..nt {
-            if touching[ci] && !s.in_contact[ci] {
+        for (ci, was) in touching.iter_mut().enumerate() {
+            if *was && !s.in_contact[ci] {
                 events.push((s.time, ci, s.contact_x[ci]));
             }
-            touching[ci] = s.in_contact[ci];
+            *was = s.in_contact[ci];
         }
     }
     (w, events)
