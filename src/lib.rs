@@ -4,8 +4,9 @@
 //!
 //! - [`model`]: the physics — bridge finite elements and their modes, vehicles,
 //!   deck roughness. No I/O.
-//! - [`solver`]: the coupled central-difference stepper, the uncoupled Newmark
-//!   iterations (modal and full FE), the static reference. No I/O.
+//! - [`solver`]: the coupled central-difference stepper (with unilateral tyre
+//!   contact, [`solver::contact`]), the uncoupled Newmark iterations (modal and
+//!   full FE), the static reference. No I/O.
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`replay`]: reading recordings back and comparing two (`vbi diff`, golden runs).
