@@ -17,7 +17,7 @@
 //!
 //! The steppers own the solve; this module owns the per-contact state and the
 //! decisions, so each stepper needs only a few hooks. Nothing here allocates
-//! after [`ContactState::new`].
+//! after `ContactState::new`.
 //!
 //! Not for: the contact geometry (ψ, roughness under the wheel), which the
 //! steppers evaluate.
