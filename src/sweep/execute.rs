@@ -11,7 +11,7 @@ use crate::record::proto::Status;
 use crate::record::recorder::write_header;
 use crate::record::{McapSink, Topic};
 use crate::run::stepper_for;
-use crate::run::summary::{summary, Extremes};
+use crate::run::summary::{summary, ContactEvents, Extremes};
 use crate::solver::probe::PeakTracker;
 use crate::solver::stability::StabilityLimit;
 use crate::solver::SolverError;
@@ -276,6 +276,7 @@ fn summary_recording(
         scenario,
         &f.peaks,
         &extremes,
+        &ContactEvents::default(),
         scenario.steps,
         Status::Completed,
         String::new(),
