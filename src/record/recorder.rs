@@ -277,9 +277,7 @@ impl Sink for McapRecorder {
         };
         let t = time_ns(frame.time);
         self.sink.write(scene_ch, t, frame.update)?;
-        for tf in frame.transforms {
-            self.sink.write(tf_ch, t, tf)?;
-        }
+        self.sink.write(tf_ch, t, frame.transforms)?;
         Ok(())
     }
 

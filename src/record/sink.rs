@@ -8,7 +8,7 @@
 //! Not for: what a step records ([`super::quantities`]) or how MCAP bytes
 //! are written ([`super::McapSink`]).
 
-use super::proto::foxglove::{FrameTransform, SceneUpdate};
+use super::proto::foxglove::{FrameTransforms, SceneUpdate};
 use super::proto::RunSummary;
 use super::quantities::StepValues;
 use super::RecordError;
@@ -36,7 +36,7 @@ pub struct SceneFrame<'a> {
     /// Deck, vehicles and contact forces.
     pub update: &'a SceneUpdate,
     /// Each vehicle's frame in the bridge frame.
-    pub transforms: &'a [FrameTransform],
+    pub transforms: &'a FrameTransforms,
 }
 
 /// Why a sink could not take an event.

@@ -12,7 +12,7 @@
 //! | `/run/summary`           | `vbi.RunSummary`        |
 //! | `/solver/iterations`     | `vbi.SolverIterations`  |
 //! | `/scene`                 | `foxglove.SceneUpdate`  |
-//! | `/tf`                    | `foxglove.FrameTransform` |
+//! | `/tf`                    | `foxglove.FrameTransforms`|
 //!
 //! `<i>` is the 0-based vehicle index in configuration order. `/scene` and
 //! `/tf` are the 3-D view for Foxglove (see [`crate::scene`]), written at the
@@ -78,8 +78,8 @@ pub enum Topic {
     /// `/scene` → [`proto::foxglove::SceneUpdate`]: deck, vehicles and
     /// contact forces drawn for Foxglove's 3-D panel.
     Scene,
-    /// `/tf` → [`proto::foxglove::FrameTransform`]: the pose of each
-    /// vehicle's frame in the bridge frame, one message per vehicle.
+    /// `/tf` → [`proto::foxglove::FrameTransforms`]: the pose of every
+    /// vehicle's frame in the bridge frame, one message per scene frame.
     Tf,
 }
 
@@ -111,7 +111,7 @@ impl Topic {
             Topic::RunSummary => proto::RunSummary::full_name(),
             Topic::SolverIterations => proto::SolverIterations::full_name(),
             Topic::Scene => proto::foxglove::SceneUpdate::full_name(),
-            Topic::Tf => proto::foxglove::FrameTransform::full_name(),
+            Topic::Tf => proto::foxglove::FrameTransforms::full_name(),
         }
     }
 
@@ -198,7 +198,7 @@ mod tests {
         );
         assert_eq!(Topic::VehicleContacts(7).name(), "/vehicles/7/contacts");
         assert_eq!(Topic::Scene.schema_name(), "foxglove.SceneUpdate");
-        assert_eq!(Topic::Tf.schema_name(), "foxglove.FrameTransform");
+        assert_eq!(Topic::Tf.schema_name(), "foxglove.FrameTransforms");
         assert_eq!(
             (Topic::Scene.name(), Topic::Tf.name()),
             ("/scene".into(), "/tf".into())

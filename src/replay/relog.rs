@@ -5,8 +5,15 @@
 //! names, the aligned differences) and the MCAP output; the Rerun output is
 //! [`crate::viewer::rerun::replay`].
 //!
-//! In the MCAP output each input channel keeps its schema and message bytes;
-//! each `/diff/<topic>` channel carries a message type built for it,
+//! In the MCAP output each input channel keeps its schema and message bytes,
+//! except the 3-D scene: each run's frames are renamed into the run's own
+//! namespace (`bridge` → `runs/<name>/bridge`, `vehicles/0` →
+//! `runs/<name>/vehicles/0`) so that the transform tree keeps every run, and
+//! a replay-wide `/tf` places run k's bridge in frame [`WORLD_FRAME`],
+//! offset across the deck width (run 0 at y = 0, run k at −k · spacing) so
+//! that the scenes sit side by side, each labelled with its name on
+//! `/runs/labels`. Each run's attachments (its `config.toml`) are kept as
+//! `runs/<name>/<attachment>`. Each `/diff/<topic>` channel carries a message type built for it,
 //! `vbi.diff.<Topic>`, with one `double` field per paired field path
 //! (`wheels[1].force` → `wheels_1_force`) holding a − b, so Foxglove plots
 //! `/diff/vehicles/0/contacts.wheels_1_force` beside the runs' own series.
@@ -16,6 +23,9 @@ use super::error::ReplayError;
 use super::reader::Recording;
 use super::report::DiffReport;
 use super::Alignment;
+use crate::record::proto::foxglove::{
+    FrameTransform, FrameTransforms, SceneEntity, SceneUpdate, TextPrimitive,
+};
 use crate::record::topics::{time_ns, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use crate::record::{McapSink, Topic};
 use prost::Message;
@@ -262,6 +272,195 @@ pub fn encode_diff_row(values: &[f64], buf: &mut Vec<u8>) {
     }
 }
 
+/// Root frame of a replay: every run's bridge frame hangs from it.
+pub const WORLD_FRAME: &str = "world";
+/// Topic of the replay-wide transforms `world` → `runs/<name>/bridge`.
+pub const REPLAY_TF: &str = "/tf";
+/// Topic of the run labels of a replay's 3-D scene.
+pub const LABELS_TOPIC: &str = "/runs/labels";
+/// Gap left between two runs' decks in a replay's 3-D scene \[m\].
+const RUN_GAP: f64 = 2.0;
+
+/// Frame `frame` of run `name` in a replay, e.g. `runs/a/vehicles/0`.
+pub fn run_frame(name: &str, frame: &str) -> String {
+    format!("runs/{name}/{frame}")
+}
+
+/// Width \[m\] (y extent) the scene `update` covers, 0 without geometry.
+fn scene_width(update: &SceneUpdate) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for e in &update.entities {
+        let ys = e
+            .triangles
+            .iter()
+            .flat_map(|t| t.points.iter().map(|p| p.y))
+            .chain(e.lines.iter().flat_map(|l| l.points.iter().map(|p| p.y)));
+        for y in ys {
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    if hi >= lo {
+        hi - lo
+    } else {
+        0.0
+    }
+}
+
+/// Renames the frames of one scene message into run `name`'s namespace.
+fn rename_scene(name: &str, update: &mut SceneUpdate) {
+    for e in &mut update.entities {
+        e.frame_id = run_frame(name, &e.frame_id);
+    }
+}
+
+fn rename_transform(name: &str, tf: &mut FrameTransform) {
+    tf.parent_frame_id = run_frame(name, &tf.parent_frame_id);
+    tf.child_frame_id = run_frame(name, &tf.child_frame_id);
+}
+
+/// A run's 3-D scene message re-encoded with its frames renamed; `None`
+/// for a channel that is not part of the scene.
+fn renamed(
+    name: &str,
+    schema: &str,
+    data: &[u8],
+    buf: &mut Vec<u8>,
+) -> Option<Result<(), prost::DecodeError>> {
+    let result = match schema {
+        "foxglove.SceneUpdate" => SceneUpdate::decode(data).map(|mut m| {
+            rename_scene(name, &mut m);
+            reencode(&m, buf);
+        }),
+        "foxglove.FrameTransforms" => FrameTransforms::decode(data).map(|mut m| {
+            m.transforms
+                .iter_mut()
+                .for_each(|tf| rename_transform(name, tf));
+            reencode(&m, buf);
+        }),
+        "foxglove.FrameTransform" => FrameTransform::decode(data).map(|mut m| {
+            rename_transform(name, &mut m);
+            reencode(&m, buf);
+        }),
+        _ => return None,
+    };
+    Some(result)
+}
+
+fn reencode<M: Message>(m: &M, buf: &mut Vec<u8>) {
+    buf.clear();
+    buf.reserve(m.encoded_len());
+    m.encode_raw(buf);
+}
+
+/// Width \[m\] of the first `/scene` frame of `rec` (0 without a scene).
+fn first_scene_width(rec: &Recording) -> Result<f64, ReplayError> {
+    let Some(ch) = rec.channels().values().find(|c| {
+        rec.schema(c.schema_id)
+            .is_some_and(|s| s.name == "foxglove.SceneUpdate")
+    }) else {
+        return Ok(0.0);
+    };
+    let mut stream = rec.messages(Some(std::iter::once(ch.id).collect()))?;
+    let Some(m) = stream.next_message()? else {
+        return Ok(0.0);
+    };
+    Ok(SceneUpdate::decode(m.data).map_or(0.0, |u| scene_width(&u)))
+}
+
+/// Lateral offsets \[m\] of the runs' bridges in a replay: run 0 at 0,
+/// each next one a deck width and [`RUN_GAP`] further towards −y.
+pub fn run_offsets(widths: &[f64]) -> Vec<f64> {
+    let spacing = widths.iter().copied().fold(0.0, f64::max) + RUN_GAP;
+    (0..widths.len()).map(|k| -(k as f64) * spacing).collect()
+}
+
+/// The attachments of the MCAP at `path` (name, media type, data), read
+/// through its summary's attachment index; none for a file without one.
+///
+/// # Errors
+/// [`ReplayError::Io`] if the file cannot be read, [`ReplayError::Corrupt`]
+/// if an index points outside the file or at something else.
+pub fn attachments(path: &Path) -> Result<Vec<(String, String, Vec<u8>)>, ReplayError> {
+    use std::io::{Read, Seek, SeekFrom};
+    let io = |source| ReplayError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let corrupt = |reason: &str| ReplayError::Corrupt {
+        path: path.to_path_buf(),
+        reason: format!("attachment index: {reason}"),
+    };
+    let mut f = std::fs::File::open(path).map_err(io)?;
+    let size = f.metadata().map_err(io)?.len();
+    // Footer: opcode, length, summary start, summary offset start, CRC; magic.
+    if size < 8 + 29 + 8 {
+        return Ok(Vec::new());
+    }
+    let mut tail = [0u8; 29];
+    f.seek(SeekFrom::Start(size - 8 - 29)).map_err(io)?;
+    f.read_exact(&mut tail).map_err(io)?;
+    let u64_at = |b: &[u8], at: usize| -> Option<u64> {
+        b.get(at..at + 8)
+            .map(|s| u64::from_le_bytes(s.try_into().unwrap_or([0; 8])))
+    };
+    let u32_at = |b: &[u8], at: usize| -> Option<u32> {
+        b.get(at..at + 4)
+            .map(|s| u32::from_le_bytes(s.try_into().unwrap_or([0; 4])))
+    };
+    let summary_start = u64_at(&tail, 9).unwrap_or(0);
+    let footer_start = size - 8 - 29;
+    if summary_start == 0 || summary_start > footer_start {
+        return Ok(Vec::new());
+    }
+    let mut summary = vec![0u8; (footer_start - summary_start) as usize];
+    f.seek(SeekFrom::Start(summary_start)).map_err(io)?;
+    f.read_exact(&mut summary).map_err(io)?;
+    let mut out = Vec::new();
+    let mut at = 0usize;
+    while at + 9 <= summary.len() {
+        let op = summary[at];
+        let len = u64_at(&summary, at + 1).ok_or_else(|| corrupt("short record"))? as usize;
+        let body = summary
+            .get(at + 9..at + 9 + len)
+            .ok_or_else(|| corrupt("record past the summary"))?;
+        at += 9 + len;
+        // Attachment index: offset, length, …
+        if op != 0x0A {
+            continue;
+        }
+        let offset = u64_at(body, 0).ok_or_else(|| corrupt("short index"))?;
+        let length = u64_at(body, 8).ok_or_else(|| corrupt("short index"))?;
+        if offset.checked_add(length).is_none_or(|end| end > size) || length < 9 {
+            return Err(corrupt("points outside the file"));
+        }
+        let mut record = vec![0u8; length as usize];
+        f.seek(SeekFrom::Start(offset)).map_err(io)?;
+        f.read_exact(&mut record).map_err(io)?;
+        if record[0] != 0x09 {
+            return Err(corrupt("points at a record that is not an attachment"));
+        }
+        // Attachment: log_time, create_time, name, media_type, data (u64 length), crc.
+        let b = &record[9..];
+        let mut p = 16usize;
+        let string = |p: &mut usize| -> Option<String> {
+            let n = u32_at(b, *p)? as usize;
+            let s = b.get(*p + 4..*p + 4 + n)?;
+            *p += 4 + n;
+            Some(String::from_utf8_lossy(s).into_owned())
+        };
+        let name = string(&mut p).ok_or_else(|| corrupt("short attachment"))?;
+        let media = string(&mut p).ok_or_else(|| corrupt("short attachment"))?;
+        let n = u64_at(b, p).ok_or_else(|| corrupt("short attachment"))? as usize;
+        let data = b
+            .get(p + 8..p + 8 + n)
+            .ok_or_else(|| corrupt("short attachment"))?
+            .to_vec();
+        out.push((name, media, data));
+    }
+    Ok(out)
+}
+
 /// Re-publishes `inputs` into one MCAP at `out`, with `/diff/…` when there
 /// are two (time alignment only: MCAP log times are times).
 ///
@@ -299,8 +498,88 @@ pub fn replay_to_mcap(
         .iter()
         .map(|i| Recording::open(&i.path))
         .collect::<Result<_, _>>()?;
+    let mut widths = Vec::with_capacity(recordings.len());
+    for rec in &recordings {
+        widths.push(first_scene_width(rec)?);
+    }
+    let offsets = run_offsets(&widths);
     let mut sink = McapSink::create(out).map_err(out_err)?;
     let mut summary = ReplaySummary::default();
+    let decode_err = |rec: &Recording, topic: &str, schema: &str, t: u64, e: prost::DecodeError| {
+        ReplayError::Decode {
+            path: rec.path().to_path_buf(),
+            topic: topic.to_owned(),
+            schema: schema.to_owned(),
+            log_time_ns: t,
+            reason: e.to_string(),
+        }
+    };
+    let with_scene: Vec<bool> = widths.iter().map(|w| *w > 0.0).collect();
+    if with_scene.iter().any(|s| *s) {
+        // Where each run's bridge sits, and its name above the deck.
+        let tf_ch = sink
+            .add_channel(REPLAY_TF, &Topic::Tf.schema_name())
+            .map_err(out_err)?;
+        let label_ch = sink
+            .add_channel(LABELS_TOPIC, &Topic::Scene.schema_name())
+            .map_err(out_err)?;
+        let mut tfs = FrameTransforms::default();
+        let mut labels = SceneUpdate::default();
+        for ((input, y), _) in inputs
+            .iter()
+            .zip(&offsets)
+            .zip(&with_scene)
+            .filter(|x| *x.1)
+        {
+            let bridge = run_frame(&input.name, crate::scene::BRIDGE_FRAME);
+            tfs.transforms.push(FrameTransform {
+                timestamp: Some(prost_types::Timestamp::default()),
+                parent_frame_id: WORLD_FRAME.to_owned(),
+                child_frame_id: bridge.clone(),
+                translation: Some(crate::record::proto::foxglove::Vector3 {
+                    x: 0.0,
+                    y: *y,
+                    z: 0.0,
+                }),
+                rotation: Some(crate::record::proto::foxglove::Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                }),
+            });
+            labels.entities.push(SceneEntity {
+                timestamp: Some(prost_types::Timestamp::default()),
+                frame_id: bridge,
+                id: format!("label/{}", input.name),
+                frame_locked: true,
+                texts: vec![TextPrimitive {
+                    pose: Some(crate::record::proto::foxglove::Pose {
+                        position: Some(crate::record::proto::foxglove::Vector3 {
+                            x: 0.0,
+                            y: 0.0,
+                            z: 1.0,
+                        }),
+                        orientation: None,
+                    }),
+                    billboard: true,
+                    font_size: 14.0,
+                    scale_invariant: true,
+                    color: Some(crate::record::proto::foxglove::Color {
+                        r: 1.0,
+                        g: 1.0,
+                        b: 1.0,
+                        a: 1.0,
+                    }),
+                    text: format!("run {}", input.name),
+                }],
+                ..Default::default()
+            });
+        }
+        sink.write(tf_ch, 0, &tfs).map_err(out_err)?;
+        sink.write(label_ch, 0, &labels).map_err(out_err)?;
+    }
+    let mut buf = Vec::new();
     for (input, rec) in inputs.iter().zip(&recordings) {
         let mut routes = BTreeMap::new();
         for ch in rec.channels().values() {
@@ -317,25 +596,48 @@ pub fn replay_to_mcap(
                     &ch.message_encoding,
                 )
                 .map_err(out_err)?;
-            routes.insert(ch.id, id);
+            let protobuf = encoding == SCHEMA_ENCODING && ch.message_encoding == MESSAGE_ENCODING;
+            routes.insert(
+                ch.id,
+                (id, protobuf.then(|| name.to_owned()), ch.topic.clone()),
+            );
         }
         for (key, entries) in rec.metadata() {
             let entries: BTreeMap<String, String> = entries.clone();
             sink.write_metadata(&format!("runs/{}/{key}", input.name), &entries)
                 .map_err(out_err)?;
         }
+        for (name, media, data) in attachments(&input.path)? {
+            sink.attach(&format!("runs/{}/{name}", input.name), &media, &data)
+                .map_err(out_err)?;
+        }
         let mut stream = rec.messages(None)?;
         let mut count = 0;
         while let Some(m) = stream.next_message()? {
-            if let Some(id) = routes.get(&m.channel) {
-                sink.write_raw(*id, m.log_time, m.data).map_err(out_err)?;
-                count += 1;
+            let Some((id, schema, topic)) = routes.get(&m.channel) else {
+                continue;
+            };
+            match schema
+                .as_deref()
+                .and_then(|s| renamed(&input.name, s, m.data, &mut buf))
+            {
+                Some(Ok(())) => sink.write_raw(*id, m.log_time, &buf).map_err(out_err)?,
+                Some(Err(e)) => {
+                    return Err(decode_err(
+                        rec,
+                        topic,
+                        schema.as_deref().unwrap_or_default(),
+                        m.log_time,
+                        e,
+                    ))
+                }
+                None => sink.write_raw(*id, m.log_time, m.data).map_err(out_err)?,
             }
+            count += 1;
         }
         summary.messages.insert(input.name.clone(), count);
     }
     if let Some(d) = &diffs {
-        let mut buf = Vec::new();
         for (topic, t) in &d.topics {
             if t.rows.is_empty() {
                 continue;

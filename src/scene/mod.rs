@@ -1,8 +1,11 @@
 //! The 3-D scene of a run, for Foxglove's 3-D panel: the deck drawn from the
 //! modal state, the vehicles as boxes moving with their bounce, pitch and roll,
 //! their wheels, and the contact forces as arrows, as one
-//! `foxglove.SceneUpdate` per frame plus one `foxglove.FrameTransform` per
-//! vehicle. A [`Scene`] is built once from the problem (it allocates every
+//! `foxglove.SceneUpdate` per frame plus one `foxglove.FrameTransforms`
+//! holding every vehicle's frame (one message, so that a seek, which delivers
+//! the last message of each topic, places every vehicle). A vehicle's frame
+//! has x along its direction of travel: a vehicle driving towards −x is
+//! turned 180° about z, so a camera following it looks ahead. A [`Scene`] is built once from the problem (it allocates every
 //! message) and refilled in place from a [`Snapshot`] by [`Scene::update`],
 //! which allocates nothing.
 //!
@@ -25,8 +28,8 @@ mod vehicle;
 
 use crate::record::proto::foxglove::{
     line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
-    KeyValuePair, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, TextPrimitive,
-    TriangleListPrimitive, Vector3,
+    FrameTransforms, KeyValuePair, LinePrimitive, Point3, Pose, Quaternion, SceneEntity,
+    SceneUpdate, TextPrimitive, TriangleListPrimitive, Vector3,
 };
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::{Problem, Snapshot};
@@ -111,7 +114,7 @@ pub struct Scene {
     vehicles: Vec<VehicleGlyph>,
     arrow_per_newton: f64,
     update: SceneUpdate,
-    transforms: Vec<FrameTransform>,
+    transforms: FrameTransforms,
 }
 
 // Entity order in the SceneUpdate: the deck first, then vehicle i's body and
@@ -183,7 +186,7 @@ impl Scene {
                 deletions: Vec::new(),
                 entities,
             },
-            transforms,
+            transforms: FrameTransforms { transforms },
         })
     }
 
@@ -203,8 +206,9 @@ impl Scene {
         &self.update
     }
 
-    /// Pose of each vehicle's frame in the bridge frame at the last update (`/tf`).
-    pub fn transforms(&self) -> &[FrameTransform] {
+    /// Pose of each vehicle's frame in the bridge frame at the last update
+    /// (`/tf`, one message for every vehicle).
+    pub fn transforms(&self) -> &FrameTransforms {
         &self.transforms
     }
 
@@ -227,7 +231,11 @@ impl Scene {
                     .surface_heights_into(&snap.q, scale, &mut surface.points);
             }
         }
-        for (glyph, tf) in self.vehicles.iter().zip(self.transforms.iter_mut()) {
+        for (glyph, tf) in self
+            .vehicles
+            .iter()
+            .zip(self.transforms.transforms.iter_mut())
+        {
             let pose = glyph.body_pose(snap, scale);
             if let Some(body) = entities.next() {
                 body.timestamp = Some(stamp);
@@ -237,7 +245,7 @@ impl Scene {
             }
             tf.timestamp = Some(stamp);
             tf.translation = pose.position;
-            tf.rotation = pose.orientation;
+            tf.rotation = Some(glyph.frame_orientation(&pose));
             let Some(wheels) = entities.next() else {
                 continue;
             };

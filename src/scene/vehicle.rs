@@ -152,6 +152,33 @@ pub(super) fn about_y(angle: f64) -> Quaternion {
     }
 }
 
+impl VehicleGlyph {
+    /// Orientation of the vehicle's frame (`/tf`) for the body pose `pose`:
+    /// the body's, turned 180° about its own z when the vehicle travels
+    /// towards −x, so the frame's +x is the direction of travel.
+    pub fn frame_orientation(&self, pose: &Pose) -> Quaternion {
+        let q = pose.orientation.unwrap_or(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        });
+        if self.direction < 0.0 {
+            compose(
+                q,
+                Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 1.0,
+                    w: 0.0,
+                },
+            )
+        } else {
+            q
+        }
+    }
+}
+
 /// The rotation `a` after `b` (Hamilton product a b): pitch of the rolled body.
 fn compose(a: Quaternion, b: Quaternion) -> Quaternion {
     Quaternion {

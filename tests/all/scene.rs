@@ -19,7 +19,7 @@ use std::process::Command;
 use prost::Message;
 use vbi::config::Scenario;
 use vbi::model::ShapeSample;
-use vbi::record::proto::foxglove::{FrameTransform, SceneEntity, SceneUpdate};
+use vbi::record::proto::foxglove::{FrameTransform, FrameTransforms, SceneEntity, SceneUpdate};
 use vbi::record::proto::{MidspanDeflection, ModalState, VehicleState, WheelContacts};
 use vbi::record::Topic;
 use vbi::scene::{self, Scene};
@@ -175,16 +175,19 @@ fn vehicle_boxes_wheels_and_arrows_follow_the_vehicle_state() {
         entity(&frames[0].1, scene::DECK_ENTITY),
         scene::DEFORMATION_SCALE_KEY,
     );
-    let tfs: Vec<(u64, FrameTransform)> = msgs[&Topic::Tf.name()]
+    let tf_msgs: Vec<(u64, FrameTransforms)> = msgs[&Topic::Tf.name()]
         .iter()
-        .map(|(t, d)| (*t, FrameTransform::decode(d.as_slice()).unwrap()))
+        .map(|(t, d)| (*t, FrameTransforms::decode(d.as_slice()).unwrap()))
         .collect();
     let traffic = &sc.model.problem.traffic;
-    assert_eq!(
-        tfs.len(),
-        frames.len() * traffic.len(),
-        "one /tf per vehicle and frame"
-    );
+    assert_eq!(tf_msgs.len(), frames.len(), "one /tf message per frame");
+    assert!(tf_msgs
+        .iter()
+        .all(|(_, m)| m.transforms.len() == traffic.len()));
+    let tfs: Vec<(u64, FrameTransform)> = tf_msgs
+        .into_iter()
+        .flat_map(|(t, m)| m.transforms.into_iter().map(move |tf| (t, tf)))
+        .collect();
     let close = |a: f64, b: f64, what: &str| {
         assert!(
             (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0),
@@ -220,7 +223,18 @@ fn vehicle_boxes_wheels_and_arrows_follow_the_vehicle_state() {
                 .find(|(tt, tf)| tt == t && tf.child_frame_id == scene::vehicle_frame(i))
                 .expect("a /tf message per vehicle");
             assert_eq!(tf.parent_frame_id, scene::BRIDGE_FRAME);
-            assert_eq!((tf.translation.unwrap(), tf.rotation.unwrap()), (p, q));
+            assert_eq!(tf.translation.unwrap(), p);
+            // The frame's +x is the direction of travel: the body's pose,
+            // turned 180° about its z for a vehicle driving towards −x
+            // (q ⊗ (0, 0, 1, 0) for q = (0, sin, 0, cos): (sin, 0, cos, 0)).
+            let r = tf.rotation.unwrap();
+            if run.direction() > 0.0 {
+                assert_eq!(r, q);
+            } else {
+                close(r.x, q.y, "yawed q.x");
+                close(r.z, q.w, "yawed q.z");
+                assert_eq!((r.y, r.w), (0.0, 0.0));
+            }
 
             // One wheel and one arrow per contact, at the contact.
             let wheels = entity(update, &scene::wheels_entity(i));
@@ -408,7 +422,7 @@ fn a_recording_with_the_scene_decodes_with_the_official_python_readers() {
     // Every message decoded (and re-encoded to the same bytes) by Python.
     for (topic, schema) in [
         ("/scene", "foxglove.SceneUpdate"),
-        ("/tf", "foxglove.FrameTransform"),
+        ("/tf", "foxglove.FrameTransforms"),
     ] {
         let line = format!("{topic} {schema} {}", count(topic));
         assert!(out.lines().any(|l| l == line), "{line:?} not in:\n{out}");

@@ -16,7 +16,7 @@ field was lost or unknown to the schema).
 
 `--require TOPIC` (repeatable) also fails the check when TOPIC is not in the
 recording, e.g. `--require /scene --require /tf` for a run with the Foxglove
-3-D scene (foxglove.SceneUpdate, foxglove.FrameTransform: decoded the same
+3-D scene (foxglove.SceneUpdate, foxglove.FrameTransforms: decoded the same
 way, from the descriptors the recording embeds).
 
 Exit status: 0 all channels decoded and none is empty; 1 a channel failed, is
