@@ -4,6 +4,7 @@ mod compare;
 mod diff;
 mod info;
 mod modes;
+mod plot;
 mod replay;
 mod run;
 mod spectrum;
@@ -37,6 +38,8 @@ enum Command {
     Diff(diff::DiffArgs),
     /// Re-log recordings into one Rerun stream or one MCAP, under /runs/<name>, with /diff for two.
     Replay(replay::ReplayArgs),
+    /// Plot recordings (report figures, or chosen fields) over time or position, as SVG or PNG.
+    Plot(plot::PlotArgs),
     /// Spectrum (Welch PSD or amplitude) of recorded fields, with bridge and vehicle frequencies marked.
     Spectrum(spectrum::SpectrumArgs),
     /// Parameter studies: grids and Monte Carlo over a config, on all cores or as a Slurm job array.
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Replay(args) => replay::run(args),
+        Command::Plot(args) => plot::run(args),
         Command::Spectrum(args) => spectrum::run(args),
         Command::Sweep(args) => sweep::run(args),
     }

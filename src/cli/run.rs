@@ -33,11 +33,11 @@ pub struct RunArgs {
     /// Record one step in N (same as --set solver.record_every=N); summary figures use every step.
     #[arg(long, value_name = "N")]
     record_every: Option<u64>,
-    /// Frames per second of simulated time of the Foxglove 3-D scene
-    /// (/scene, /tf); 0 records no scene.
-    #[arg(long, value_name = "HZ", default_value_t = vbi::run::DEFAULT_SCENE_RATE,
-          value_parser = parse_scene_rate, allow_negative_numbers = true)]
-    scene_rate: f64,
+    /// Frames per second of simulated time of the 3-D scene (/scene, /tf);
+    /// 0 records no scene [default: 30, raised to give at least 100 frames
+    /// over the run, at most one per step].
+    #[arg(long, value_name = "HZ", value_parser = parse_scene_rate, allow_negative_numbers = true)]
+    scene_rate: Option<f64>,
     /// Also stream the run to Rerun: save:PATH.rrd, spawn, or connect[=URL]
     /// (needs a build with `--features rerun`).
     #[arg(long, value_name = "TARGET")]
@@ -61,7 +61,8 @@ struct RunPlan {
     output: PathBuf,
     /// Create `recordings/` for the default output.
     create_output_dir: bool,
-    scene_rate: f64,
+    /// `None`: the automatic rate.
+    scene_rate: Option<f64>,
     rerun: Option<RerunTarget>,
     progress: bool,
     /// What is printed after the run.
@@ -156,7 +157,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let opts = vbi::run::RunOptions::new(&plan.output)
         .progress(plan.progress)
         .interrupt(interrupt)
-        .scene_rate(plan.scene_rate)
+        .scene_rate(plan.scene_rate.unwrap_or_else(|| {
+            vbi::scene::layout::auto_scene_rate(
+                vbi::run::DEFAULT_SCENE_RATE,
+                scenario.steps,
+                scenario.dt,
+            )
+        }))
         .rerun(plan.rerun.clone());
     for w in &scenario.warnings {
         eprintln!("warning: {w}");

@@ -8,7 +8,7 @@
 //! JSON, and a plot ([`plot`]) with the bridge and vehicle frequencies of
 //! `/run/summary` and the shifted lines f_b ± v/(2L) as reference lines.
 
-mod glyphs;
+pub(crate) mod glyphs;
 mod plot;
 mod series;
 

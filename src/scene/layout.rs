@@ -17,6 +17,23 @@ pub const TARGET_DEFLECTION_FRACTION: f64 = 0.1;
 /// road (at the price of a smaller drawn deck sag there).
 pub const ROUGHNESS_BOX_FRACTION: f64 = 0.5;
 
+/// Fewest scene frames the automatic scene rate gives a run, so that the 3-D
+/// view moves smoothly beside the plots even over a crossing of a fraction
+/// of a second.
+pub const MIN_SCENE_FRAMES: f64 = 100.0;
+
+/// The automatic scene rate \[Hz of simulated time\] of a run of `steps`
+/// steps of `dt` \[s\]: `base` (the CLI's 30 Hz), raised to give at least
+/// [`MIN_SCENE_FRAMES`] frames over the run, and never above one frame per
+/// step. `base` for a run of no length.
+pub fn auto_scene_rate(base: f64, steps: u64, dt: f64) -> f64 {
+    let duration = steps as f64 * dt;
+    if !(duration.is_finite() && duration > 0.0 && dt > 0.0) {
+        return base;
+    }
+    base.max(MIN_SCENE_FRAMES / duration).min(1.0 / dt).max(0.0)
+}
+
 /// Road profile samples taken to find its largest |r|.
 const ROUGHNESS_SAMPLES: usize = 4096;
 
