@@ -192,7 +192,10 @@ fn x_of(axis: XAxis, position: &[(u64, f64)], ns: u64) -> f64 {
         XAxis::Time => ns as f64 * 1e-9,
         XAxis::Position => {
             let i = position.partition_point(|p| p.0 < ns);
-            match (i.checked_sub(1).and_then(|j| position.get(j)), position.get(i)) {
+            match (
+                i.checked_sub(1).and_then(|j| position.get(j)),
+                position.get(i),
+            ) {
                 (_, Some(b)) if b.0 == ns => b.1,
                 (Some(a), Some(b)) => {
                     let f = (ns - a.0) as f64 / (b.0 - a.0) as f64;
@@ -233,7 +236,12 @@ fn vehicle_of(topic: &str) -> Option<usize> {
 
 /// Builds the panels from raw curves in SI units (label, color, dash,
 /// samples) with one unit per panel.
-fn panel(title: &str, quantity: &str, unit: &str, raw: Vec<(String, Rgb, Dash, Vec<(f64, f64)>)>) -> Panel {
+fn panel(
+    title: &str,
+    quantity: &str,
+    unit: &str,
+    raw: Vec<(String, Rgb, Dash, Vec<(f64, f64)>)>,
+) -> Panel {
     let peak = raw
         .iter()
         .flat_map(|c| c.3.iter().map(|p| p.1.abs()))
@@ -306,7 +314,9 @@ pub fn report_figure(inputs: &[PlotInput], axis: XAxis) -> Result<Figure, Replay
             });
         }
         let xy = |s: &[(u64, f64)]| -> Vec<(f64, f64)> {
-            s.iter().map(|&(t, v)| (x_of(axis, &position, t), v)).collect()
+            s.iter()
+                .map(|&(t, v)| (x_of(axis, &position, t), v))
+                .collect()
         };
         let suffix = if several {
             format!(" — {}", input.name)
@@ -315,7 +325,11 @@ pub fn report_figure(inputs: &[PlotInput], axis: XAxis) -> Result<Figure, Replay
         };
         let get = |topic: &str, field: &str| data.get(&(topic.to_owned(), field.to_owned()));
         if let Some(s) = get("/bridge/midspan", "displacement") {
-            let color = if several { palette::run(k) } else { palette::DYNAMIC };
+            let color = if several {
+                palette::run(k)
+            } else {
+                palette::DYNAMIC
+            };
             midspan.push((format!("dynamic{suffix}"), color, Dash::Solid, xy(s)));
         }
         if let Some(s) = get("/bridge/midspan", "static_displacement") {
@@ -333,7 +347,9 @@ pub fn report_figure(inputs: &[PlotInput], axis: XAxis) -> Result<Figure, Replay
             let topic = format!("/vehicles/{i}/contacts");
             let mut wheels: Vec<(usize, &Vec<(u64, f64)>)> = data
                 .iter()
-                .filter(|((t, f), _)| *t == topic && f.starts_with("wheels[") && f.ends_with("].force"))
+                .filter(|((t, f), _)| {
+                    *t == topic && f.starts_with("wheels[") && f.ends_with("].force")
+                })
                 .filter_map(|((_, f), s)| first_index(f).map(|j| (j, s)))
                 .collect();
             wheels.sort_by_key(|w| w.0);
@@ -354,7 +370,11 @@ pub fn report_figure(inputs: &[PlotInput], axis: XAxis) -> Result<Figure, Replay
             if let Some(s) = get(&format!("/vehicles/{i}/state"), "z_ddot[0]") {
                 accel.push((
                     format!("vehicle {i}{suffix}"),
-                    if several { palette::run_shade(k, *i, vehicles.len()) } else { palette::run(*i) },
+                    if several {
+                        palette::run_shade(k, *i, vehicles.len())
+                    } else {
+                        palette::run(*i)
+                    },
                     palette::run_dash(if several { k } else { 0 }),
                     xy(s),
                 ));
@@ -425,9 +445,15 @@ pub fn fields_figure(
             if let Some(s) = data.get(&(topic.clone(), field.clone())) {
                 slot.push((
                     input.name.clone(),
-                    if inputs.len() > 1 { palette::run(k) } else { palette::DYNAMIC },
+                    if inputs.len() > 1 {
+                        palette::run(k)
+                    } else {
+                        palette::DYNAMIC
+                    },
                     Dash::Solid,
-                    s.iter().map(|&(t, v)| (x_of(axis, &position, t), v)).collect(),
+                    s.iter()
+                        .map(|&(t, v)| (x_of(axis, &position, t), v))
+                        .collect(),
                 ));
             }
         }
@@ -435,7 +461,10 @@ pub fn fields_figure(
     let mut panels = Vec::new();
     for ((topic, field), curves) in fields.iter().zip(raw) {
         if curves.is_empty() {
-            let names: Vec<String> = inputs.iter().map(|i| i.path.display().to_string()).collect();
+            let names: Vec<String> = inputs
+                .iter()
+                .map(|i| i.path.display().to_string())
+                .collect();
             return Err(ReplayError::Inputs {
                 reason: format!(
                     "no numeric field {field:?} on topic {topic} in {} \
@@ -447,7 +476,12 @@ pub fn fields_figure(
         }
         let leaf = field.rsplit('.').next().unwrap_or(field);
         let name = leaf.split('[').next().unwrap_or(leaf);
-        panels.push(panel(&format!("{topic}  {field}"), field, unit_of(name), curves));
+        panels.push(panel(
+            &format!("{topic}  {field}"),
+            field,
+            unit_of(name),
+            curves,
+        ));
     }
     Ok(Figure {
         x_label: x_label(axis),
@@ -481,7 +515,11 @@ pub fn draw_figure<DB: DrawingBackend>(
         let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
         for c in &panel.curves {
-            for &(x, y) in c.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
+            for &(x, y) in c
+                .points
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+            {
                 x0 = x0.min(x);
                 x1 = x1.max(x);
                 y0 = y0.min(y);
@@ -526,12 +564,19 @@ pub fn draw_figure<DB: DrawingBackend>(
         mesh.draw().map_err(e)?;
         if y0 < 0.0 && y1 > 0.0 {
             chart
-                .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], RGBColor(150, 150, 150)))
+                .draw_series(LineSeries::new(
+                    [(x0, 0.0), (x1, 0.0)],
+                    RGBColor(150, 150, 150),
+                ))
                 .map_err(e)?;
         }
         for c in &panel.curves {
             let style = color(c.color).stroke_width(2);
-            let pts = c.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite());
+            let pts = c
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite());
             match c.dash {
                 Dash::Solid => {
                     // Segment by segment: a thick polyline's mitred joins
@@ -594,7 +639,11 @@ fn draw_legend<DB: DrawingBackend>(
         } else {
             c.label.clone()
         };
-        area.draw(&Text::new(label, (42, y - 8), ("sans-serif", 14).into_font()))?;
+        area.draw(&Text::new(
+            label,
+            (42, y - 8),
+            ("sans-serif", 14).into_font(),
+        ))?;
     }
     Ok(())
 }

@@ -10,7 +10,8 @@
 //! namespace (`bridge` → `runs/<name>/bridge`, `vehicles/0` →
 //! `runs/<name>/vehicles/0`) so that the transform tree keeps every run, and
 //! a replay-wide `/tf` places run k's bridge in frame [`WORLD_FRAME`],
-//! offset across the deck width (run 0 at y = 0, run k at −k · spacing) so
+//! offset across the deck (run 0 at y = 0, run k at −k · spacing, 1.5 deck
+//! widths or more) so
 //! that the scenes sit side by side, each labelled with its name on
 //! `/runs/labels`. Each run's attachments (its `config.toml`) are kept as
 //! `runs/<name>/<attachment>`. Each `/diff/<topic>` channel carries a message type built for it,
@@ -278,17 +279,20 @@ pub const WORLD_FRAME: &str = "world";
 pub const REPLAY_TF: &str = "/tf";
 /// Topic of the run labels of a replay's 3-D scene.
 pub const LABELS_TOPIC: &str = "/runs/labels";
-/// Gap left between two runs' decks in a replay's 3-D scene \[m\].
-const RUN_GAP: f64 = 2.0;
+/// Spacing of two runs' bridges in a replay's 3-D scene, over the larger
+/// of the deck width and a tenth of the deck length \[-\].
+const RUN_SPACING: f64 = 1.5;
 
 /// Frame `frame` of run `name` in a replay, e.g. `runs/a/vehicles/0`.
 pub fn run_frame(name: &str, frame: &str) -> String {
     format!("runs/{name}/{frame}")
 }
 
-/// Width \[m\] (y extent) the scene `update` covers, 0 without geometry.
+/// Spacing \[m\] a scene needs beside another: [`RUN_SPACING`] × the larger
+/// of its y extent and a tenth of its x extent; 0 without geometry.
 fn scene_width(update: &SceneUpdate) -> f64 {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
     for e in &update.entities {
         let ys = e
             .triangles
@@ -299,9 +303,18 @@ fn scene_width(update: &SceneUpdate) -> f64 {
             lo = lo.min(y);
             hi = hi.max(y);
         }
+        let xs = e
+            .triangles
+            .iter()
+            .flat_map(|t| t.points.iter().map(|p| p.x))
+            .chain(e.lines.iter().flat_map(|l| l.points.iter().map(|p| p.x)));
+        for x in xs {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+        }
     }
     if hi >= lo {
-        hi - lo
+        RUN_SPACING * (hi - lo).max(0.1 * (x1 - x0))
     } else {
         0.0
     }
@@ -368,10 +381,11 @@ fn first_scene_width(rec: &Recording) -> Result<f64, ReplayError> {
     Ok(SceneUpdate::decode(m.data).map_or(0.0, |u| scene_width(&u)))
 }
 
-/// Lateral offsets \[m\] of the runs' bridges in a replay: run 0 at 0,
-/// each next one a deck width and [`RUN_GAP`] further towards −y.
+/// Lateral offsets \[m\] of the runs' bridges in a replay from the
+/// spacing each scene needs: run 0 at 0, each next one the largest spacing
+/// further towards −y.
 pub fn run_offsets(widths: &[f64]) -> Vec<f64> {
-    let spacing = widths.iter().copied().fold(0.0, f64::max) + RUN_GAP;
+    let spacing = widths.iter().copied().fold(0.0, f64::max);
     (0..widths.len()).map(|k| -(k as f64) * spacing).collect()
 }
 

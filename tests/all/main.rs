@@ -40,3 +40,4 @@ mod three_span;
 mod tracks;
 mod traffic;
 mod uncoupled;
+mod view;
