@@ -280,7 +280,7 @@ pub const REPLAY_TF: &str = "/tf";
 /// Topic of the run labels of a replay's 3-D scene.
 pub const LABELS_TOPIC: &str = "/runs/labels";
 /// Spacing of two runs' bridges in a replay's 3-D scene, over the larger
-/// of the deck width and a tenth of the deck length \[-\].
+/// of the deck width and 0.25 × the drawn road length \[-\] (room for the labels).
 const RUN_SPACING: f64 = 1.5;
 
 /// Frame `frame` of run `name` in a replay, e.g. `runs/a/vehicles/0`.
@@ -288,36 +288,34 @@ pub fn run_frame(name: &str, frame: &str) -> String {
     format!("runs/{name}/{frame}")
 }
 
-/// Spacing \[m\] a scene needs beside another: [`RUN_SPACING`] × the larger
-/// of its y extent and a tenth of its x extent; 0 without geometry.
-fn scene_width(update: &SceneUpdate) -> f64 {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+/// The (x0, x1, y0, y1) extent \[m\] of the meshes and lines of `update`,
+/// `None` without geometry.
+pub fn scene_extent(update: &SceneUpdate) -> Option<(f64, f64, f64, f64)> {
     let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
     for e in &update.entities {
-        let ys = e
+        let points = e
             .triangles
             .iter()
-            .flat_map(|t| t.points.iter().map(|p| p.y))
-            .chain(e.lines.iter().flat_map(|l| l.points.iter().map(|p| p.y)));
-        for y in ys {
-            lo = lo.min(y);
-            hi = hi.max(y);
-        }
-        let xs = e
-            .triangles
-            .iter()
-            .flat_map(|t| t.points.iter().map(|p| p.x))
-            .chain(e.lines.iter().flat_map(|l| l.points.iter().map(|p| p.x)));
-        for x in xs {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
+            .flat_map(|t| t.points.iter())
+            .chain(e.lines.iter().flat_map(|l| l.points.iter()));
+        for p in points {
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+            y0 = y0.min(p.y);
+            y1 = y1.max(p.y);
         }
     }
-    if hi >= lo {
-        RUN_SPACING * (hi - lo).max(0.1 * (x1 - x0))
-    } else {
-        0.0
-    }
+    (x1 >= x0 && y1 >= y0).then_some((x0, x1, y0, y1))
+}
+
+/// Spacing \[m\] a scene of extent `extent` needs beside another:
+/// [`RUN_SPACING`] × the larger of its y extent and 0.25 × its x extent;
+/// 0 without geometry.
+pub fn scene_spacing(extent: Option<(f64, f64, f64, f64)>) -> f64 {
+    extent.map_or(0.0, |(x0, x1, y0, y1)| {
+        RUN_SPACING * (y1 - y0).max(0.25 * (x1 - x0))
+    })
 }
 
 /// Renames the frames of one scene message into run `name`'s namespace.
@@ -366,19 +364,22 @@ fn reencode<M: Message>(m: &M, buf: &mut Vec<u8>) {
     m.encode_raw(buf);
 }
 
-/// Width \[m\] of the first `/scene` frame of `rec` (0 without a scene).
-fn first_scene_width(rec: &Recording) -> Result<f64, ReplayError> {
+/// The extent of the first `/scene` frame of `rec` (see [`scene_extent`]).
+///
+/// # Errors
+/// [`ReplayError`] of the recording.
+pub fn first_scene_extent(rec: &Recording) -> Result<Option<(f64, f64, f64, f64)>, ReplayError> {
     let Some(ch) = rec.channels().values().find(|c| {
         rec.schema(c.schema_id)
             .is_some_and(|s| s.name == "foxglove.SceneUpdate")
     }) else {
-        return Ok(0.0);
+        return Ok(None);
     };
     let mut stream = rec.messages(Some(std::iter::once(ch.id).collect()))?;
     let Some(m) = stream.next_message()? else {
-        return Ok(0.0);
+        return Ok(None);
     };
-    Ok(SceneUpdate::decode(m.data).map_or(0.0, |u| scene_width(&u)))
+    Ok(SceneUpdate::decode(m.data).ok().and_then(|u| scene_extent(&u)))
 }
 
 /// Lateral offsets \[m\] of the runs' bridges in a replay from the
@@ -514,7 +515,7 @@ pub fn replay_to_mcap(
         .collect::<Result<_, _>>()?;
     let mut widths = Vec::with_capacity(recordings.len());
     for rec in &recordings {
-        widths.push(first_scene_width(rec)?);
+        widths.push(scene_spacing(first_scene_extent(rec)?));
     }
     let offsets = run_offsets(&widths);
     let mut sink = McapSink::create(out).map_err(out_err)?;

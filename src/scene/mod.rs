@@ -430,7 +430,39 @@ fn deck_entity(
         color: Some(TEXT_COLOR),
         text: format!("deformation \u{d7}{}", format_scale(scale)),
     }];
+    e.texts.push(TextPrimitive {
+        pose: Some(Pose {
+            position: Some(Vector3 {
+                x: 0.5 * (x0 + x1),
+                y,
+                z: 0.18 * length,
+            }),
+            orientation: Some(IDENTITY),
+        }),
+        billboard: true,
+        font_size: 15.0,
+        scale_invariant: true,
+        color: Some(TEXT_COLOR),
+        text: force_scale_text(dims.arrow_per_newton, length),
+    });
     e
+}
+
+/// The force arrows' scale as the scene states it for a deck of `length`
+/// \[m\]: a round force near the largest static wheel load and its arrow
+/// length, and the sign convention, e.g. `force arrows: 50 kN = 2.5 m,
+/// compression + (down)`.
+pub fn force_scale_text(arrow_per_newton: f64, length: f64) -> String {
+    let reference = layout::nice_floor(0.1 * length / arrow_per_newton.max(f64::MIN_POSITIVE));
+    let force = if reference >= 1e3 {
+        format!("{} kN", reference / 1e3)
+    } else {
+        format!("{reference} N")
+    };
+    format!(
+        "force arrows: {force} = {:.3} m, compression + (down)",
+        reference * arrow_per_newton
+    )
 }
 
 fn vehicle_entities(
@@ -487,5 +519,15 @@ fn vehicle_entities(
         };
         n
     ];
+    // Contact c (in traffic order) has the colour of its curve in the plots.
+    for (arrow, c) in wheels.arrows.iter_mut().zip(glyph.contacts.clone()) {
+        let w = crate::viewer::palette::wheel(c);
+        arrow.color = Some(rgba(
+            f64::from(w.0) / 255.0,
+            f64::from(w.1) / 255.0,
+            f64::from(w.2) / 255.0,
+            1.0,
+        ));
+    }
     (body, wheels)
 }

@@ -5,7 +5,6 @@
 //! batch, not per sample.
 
 use super::{write_error, RerunError, SIM_TIME, STEP};
-use crate::viewer::paths::series_name;
 use ::rerun::{RecordingStream, Scalars, SeriesLines, TimeColumn};
 
 /// Rows per `send_columns` chunk: large enough to amortise the call, small
@@ -25,25 +24,21 @@ pub struct SeriesColumns {
 }
 
 impl SeriesColumns {
-    /// Series at `paths` (entity paths), each labelled with the series name
-    /// of its field (`fields[k]`, e.g. `wheels[1].force` → `force[1] [N]`),
-    /// logged once as static `SeriesLines` styling.
+    /// Series at `paths` (entity paths), each styled by its `SeriesLines`
+    /// (name, colour, width; see [`super::style`]), logged once as static.
     ///
     /// # Errors
     /// [`RerunError::Write`] if the styling cannot be logged.
     pub fn new(
         rec: &RecordingStream,
         target: &str,
-        series: Vec<(String, String)>,
+        series: Vec<(String, SeriesLines)>,
         batch: usize,
     ) -> Result<Self, RerunError> {
         let batch = batch.max(1);
-        for (path, field) in &series {
-            rec.log_static(
-                path.as_str(),
-                &SeriesLines::new().with_names([series_name(field)]),
-            )
-            .map_err(|e| write_error(target, e))?;
+        for (path, lines) in &series {
+            rec.log_static(path.as_str(), lines)
+                .map_err(|e| write_error(target, e))?;
         }
         let n = series.len();
         Ok(Self {

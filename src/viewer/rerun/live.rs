@@ -11,7 +11,10 @@
 use super::blueprint::run_blueprint;
 use super::columns::{SeriesColumns, DEFAULT_BATCH};
 use super::scene::log_scene;
-use super::{open, recording_id, write_error, RerunError, SIM_TIME, STEP};
+use super::style::series_style;
+use super::{
+    open, recording_id, send_properties, summary_text, write_error, RerunError, SIM_TIME, STEP,
+};
 use crate::config::Scenario;
 use crate::record::proto::foxglove::SceneUpdate;
 use crate::record::proto::RunSummary;
@@ -46,6 +49,20 @@ pub fn live_series(scenario: &Scenario) -> Vec<(String, String)> {
         .collect()
 }
 
+/// The recording's name as the viewer lists it, e.g.
+/// `example1-case1 · coupled · v = 12.5 m/s`.
+pub fn run_title(name: &str, method: &str, speeds: &[f64]) -> String {
+    let mut title = format!("{name} · {method}");
+    if let Some(v) = speeds.first() {
+        if speeds.iter().all(|s| s == v) {
+            title.push_str(&format!(" · v = {} m/s", v.abs()));
+        } else {
+            title.push_str(&format!(" · {} vehicles", speeds.len()));
+        }
+    }
+    title
+}
+
 impl RerunSink {
     /// Opens the stream of `scenario` at `target`; `identity` (the resolved
     /// config and method) fixes the recording id.
@@ -57,17 +74,54 @@ impl RerunSink {
         scenario: &Scenario,
         identity: &str,
     ) -> Result<Self, RerunError> {
-        let vehicles = scenario.model.problem.traffic.len();
+        let traffic = &scenario.model.problem.traffic;
+        let vehicles = traffic.len();
+        let speeds: Vec<f64> = traffic.iter().map(|r| r.velocity).collect();
+        let method = scenario.method.name();
+        let duration = scenario.steps as f64 * scenario.dt;
         let rec = open(
             target,
             &recording_id(identity),
-            &scenario.model.name,
-            run_blueprint(vehicles),
+            &run_title(&scenario.model.name, method, &speeds),
+            run_blueprint(vehicles, duration),
         )?;
         let target = target.to_string();
         rec.log_static("scene", &ViewCoordinates::RIGHT_HAND_Z_UP())
             .map_err(|e| write_error(&target, e))?;
-        let columns = SeriesColumns::new(&rec, &target, live_series(scenario), DEFAULT_BATCH)?;
+        send_properties(
+            &rec,
+            &target,
+            "vbi",
+            &[
+                ("config", scenario.model.name.clone()),
+                ("method", method.to_owned()),
+                (
+                    "speed_m_per_s",
+                    speeds
+                        .iter()
+                        .map(|v| format!("{v}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
+                ("dt_s", format!("{:.6e}", scenario.dt)),
+                ("steps", scenario.steps.to_string()),
+                ("version", env!("CARGO_PKG_VERSION").to_owned()),
+            ],
+        )?;
+        let mut first_wheel = Vec::with_capacity(vehicles);
+        let mut wheels = 0;
+        for r in traffic {
+            first_wheel.push(wheels);
+            wheels += r.vehicle.contacts.len();
+        }
+        let styled = live_series(scenario)
+            .into_iter()
+            .map(|(path, field)| {
+                let lines = series_style(&path, &field, None, "", &first_wheel, wheels);
+                (path, lines)
+            })
+            .collect();
+        let columns = SeriesColumns::new(&rec, &target, styled, DEFAULT_BATCH)?;
         Ok(Self {
             rec,
             target,
@@ -112,22 +166,19 @@ impl RerunSink {
     /// [`RerunError::Write`].
     pub fn close(mut self, summary: &RunSummary) -> Result<(), RerunError> {
         self.columns.flush(&self.rec)?;
-        let text = format!(
-            "impact factor {:.4}\nmax |w| dynamic {:.6e} m, static {:.6e} m\nsteps {} of dt {:.4e} s, method {}\n{}",
-            summary.impact_factor,
-            summary.max_dynamic_displacement,
-            summary.max_static_displacement,
-            summary.steps,
-            summary.dt,
-            summary.method,
-            summary.failure_reason
-        );
+        let text = summary_text(summary);
         self.rec
             .log_static(
                 entity_path("", &Topic::RunSummary.name(), ""),
                 &TextDocument::new(text),
             )
             .map_err(|e| write_error(&self.target, e))?;
+        send_properties(
+            &self.rec,
+            &self.target,
+            "vbi",
+            &[("impact_factor", format!("{:.4}", summary.impact_factor))],
+        )?;
         self.rec
             .flush_blocking()
             .map_err(|e| write_error(&self.target, e))

@@ -10,7 +10,9 @@
 //! - [`columns`]: [`SeriesColumns`], scalar series sent with `send_columns`.
 //! - [`scene`]: `foxglove.SceneUpdate` → meshes, line strips, boxes,
 //!   cylinders, arrows and labels.
-//! - [`blueprint`]: the 3-D view beside midspan, contact-force and modal plots.
+//! - [`blueprint`]: the 3-D view beside midspan, contact-force and
+//!   body-acceleration plots, the summary and the modal coordinates.
+//! - [`style`]: series names, colours and widths from the shared palette.
 //! - [`live`]: [`RerunSink`], the [`crate::record::Sink`] of `vbi run --rerun`.
 //! - [`replay`]: recordings (and their differences) into one stream.
 
@@ -19,6 +21,7 @@ pub mod columns;
 pub mod live;
 pub mod replay;
 pub mod scene;
+pub mod style;
 
 pub use columns::SeriesColumns;
 pub use live::RerunSink;
@@ -92,6 +95,8 @@ pub fn open(
     })?;
     rec.set_log_time_enabled(false);
     rec.set_log_tick_enabled(false);
+    rec.send_recording_name(recording_name)
+        .map_err(|e| write_error(&target.to_string(), e))?;
     Ok(rec)
 }
 
@@ -112,6 +117,44 @@ pub fn recording_id(identity: &str) -> String {
         &s[16..20],
         &s[20..32]
     )
+}
+
+/// Logs `entries` (name, value) as the recording's properties under
+/// `group` (e.g. `vbi`, `runs/a`), shown in the viewer's recording panel.
+///
+/// # Errors
+/// [`RerunError::Write`].
+pub fn send_properties(
+    rec: &RecordingStream,
+    target: &str,
+    group: &str,
+    entries: &[(&'static str, String)],
+) -> Result<(), RerunError> {
+    let mut values = ::rerun::AnyValues::default();
+    for (key, value) in entries {
+        values = values.with_component::<::rerun::components::Text>(*key, [value.as_str()]);
+    }
+    rec.send_property(group, &values)
+        .map_err(|e| write_error(target, e))
+}
+
+/// The run summary as the layout's text view shows it.
+pub fn summary_text(summary: &crate::record::proto::RunSummary) -> String {
+    let mut text = format!(
+        "impact factor {:.4}\n\
+         max |w| dynamic {:.4} mm, static {:.4} mm (midspan)\n\
+         {} steps of dt = {:.4e} s, method {}",
+        summary.impact_factor,
+        summary.max_dynamic_displacement * 1e3,
+        summary.max_static_displacement * 1e3,
+        summary.steps,
+        summary.dt,
+        summary.method,
+    );
+    if !summary.failure_reason.is_empty() {
+        text.push_str(&format!("\n{}", summary.failure_reason));
+    }
+    text
 }
 
 /// Maps an SDK error to [`RerunError::Write`] for `target`.

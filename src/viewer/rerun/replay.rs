@@ -11,15 +11,24 @@
 
 use super::blueprint::replay_blueprint;
 use super::scene::log_scene;
-use super::{open, recording_id, write_error, RerunError, SIM_TIME, STEP};
+use super::style::series_style;
+use super::{
+    open, recording_id, send_properties, summary_text, write_error, RerunError, SIM_TIME, STEP,
+};
 use crate::record::proto::foxglove::SceneUpdate;
+use crate::record::proto::RunSummary;
 use crate::record::topics::{MESSAGE_ENCODING, SCHEMA_ENCODING};
 use crate::replay::flatten::message_descriptor;
-use crate::replay::relog::{differences, RunInput};
+use crate::replay::relog::{
+    differences, first_scene_extent, run_offsets, scene_spacing, RunInput,
+};
 use crate::replay::{Alignment, DiffOptions, FieldTable, Flattener, Recording, ReplayError};
 use crate::viewer::paths::{entity_path, series_name};
 use crate::viewer::RerunTarget;
-use ::rerun::{RecordingStream, Scalars, SeriesLines, TimeColumn, ViewCoordinates};
+use ::rerun::{
+    components::Radius, Points3D, RecordingStream, Scalars, SeriesLines, TextDocument,
+    TimeColumn, Transform3D, ViewCoordinates,
+};
 use prost::Message;
 use std::collections::BTreeMap;
 
@@ -86,18 +95,80 @@ pub fn replay_to_rerun(
         .iter()
         .map(|i| format!("{}={}\n", i.name, i.path.display()))
         .collect();
+    let meta = |r: &Recording, key: &str| -> String {
+        r.metadata()
+            .get(crate::record::topics::RUN_METADATA)
+            .and_then(|m| m.get(key))
+            .cloned()
+            .unwrap_or_default()
+    };
+    // `example1-case1 · coupled vs uncoupled-modal`, or the run names when
+    // the configs differ.
+    let configs: Vec<String> = recordings.iter().map(|r| meta(r, "name")).collect();
+    let methods: Vec<String> = recordings.iter().map(|r| meta(r, "method")).collect();
+    let title = if configs.iter().all(|c| *c == configs[0]) && !configs[0].is_empty() {
+        format!("{} · {}", configs[0], methods.join(" vs "))
+    } else {
+        format!("replay {}", names.join(" vs "))
+    };
+    let duration = recordings
+        .iter()
+        .filter_map(|r| {
+            let steps: f64 = meta(r, "steps").parse().ok()?;
+            let dt: f64 = meta(r, "dt").parse().ok()?;
+            Some(steps * dt)
+        })
+        .fold(0.0, f64::max);
+    let timeline = match (options.align, &diffs) {
+        (Alignment::Position, Some(_)) => "position_mm",
+        _ => SIM_TIME,
+    };
     let rec = open(
         target,
         &recording_id(&identity),
-        &format!("replay {}", names.join(" vs ")),
-        replay_blueprint(&names, vehicles, diffs.is_some()),
+        &title,
+        replay_blueprint(&names, vehicles, diffs.is_some(), timeline, duration),
     )?;
     let t = target.to_string();
     rec.log_static("runs", &ViewCoordinates::RIGHT_HAND_Z_UP())
         .map_err(|e| write_error(&t, e))?;
+    for (input, r) in inputs.iter().zip(&recordings) {
+        let entries = ["name", "method", "dt", "steps", "version"].map(|key| (key, meta(r, key)));
+        send_properties(&rec, &t, &format!("runs/{}", input.name), &entries)?;
+    }
+    // Scenes side by side across the deck, each labelled with its run.
+    let mut extents = Vec::with_capacity(recordings.len());
+    for r in &recordings {
+        extents.push(first_scene_extent(r)?);
+    }
+    let spacings: Vec<f64> = extents.iter().map(|e| scene_spacing(*e)).collect();
+    let offsets = run_offsets(&spacings);
+    if inputs.len() > 1 {
+        for ((input, extent), y) in inputs.iter().zip(&extents).zip(&offsets) {
+            let Some((x0, x1, _, y1)) = extent else {
+                continue;
+            };
+            let base = format!("runs/{}/scene", input.name);
+            rec.log_static(base.as_str(), &Transform3D::from_translation([0.0, *y as f32, 0.0]))
+                .map_err(|e| write_error(&t, e))?;
+            rec.log_static(
+                format!("{base}/run_label"),
+                &Points3D::new([[
+                    (0.5 * (x0 + x1)) as f32,
+                    *y1 as f32,
+                    (0.3 * (x1 - x0)) as f32,
+                ]])
+                .with_labels([format!("run {}", input.name)])
+                .with_show_labels(true)
+                .with_radii([Radius::new_ui_points(3.0)]),
+            )
+            .map_err(|e| write_error(&t, e))?;
+        }
+    }
     let mut summary = RerunReplaySummary::default();
-    for (input, recording) in inputs.iter().zip(&recordings) {
-        let (series, frames) = replay_one(&rec, &t, input, recording)?;
+    let n = inputs.len();
+    for (k, (input, recording)) in inputs.iter().zip(&recordings).enumerate() {
+        let (series, frames) = replay_one(&rec, &t, input, recording, (k, n))?;
         summary.series.insert(input.name.clone(), series);
         summary.scene_frames.insert(input.name.clone(), frames);
     }
@@ -107,7 +178,9 @@ pub fn replay_to_rerun(
                 let path = entity_path("diff", topic, field);
                 rec.log_static(
                     path.as_str(),
-                    &SeriesLines::new().with_names([format!("Δ {}", series_name(field))]),
+                    &SeriesLines::new()
+                        .with_names([format!("Δ {}", series_name(field))])
+                        .with_widths([1.5]),
                 )
                 .map_err(|e| write_error(&t, e))?;
                 let keys = td.rows.iter().map(|(key, _)| *key);
@@ -138,6 +211,7 @@ fn replay_one(
     target: &str,
     input: &RunInput,
     recording: &Recording,
+    slot: (usize, usize),
 ) -> Result<(usize, usize), ReplayToRerunError> {
     let prefix = format!("runs/{}", input.name);
     let dt: Option<f64> = recording
@@ -149,6 +223,7 @@ fn replay_one(
     // Per channel: how its messages are read.
     enum Route {
         Scene,
+        Summary,
         Fields {
             topic: String,
             flattener: Box<Flattener>,
@@ -166,6 +241,10 @@ fn replay_one(
         }
         if schema.name == "foxglove.SceneUpdate" {
             routes.insert(ch.id, Route::Scene);
+            continue;
+        }
+        if schema.name == "vbi.RunSummary" {
+            routes.insert(ch.id, Route::Summary);
             continue;
         }
         if schema.name.starts_with("foxglove.") {
@@ -204,6 +283,16 @@ fn replay_one(
         };
         seq += 1;
         match route {
+            Route::Summary => {
+                // A summary of another version's schema is simply not shown.
+                if let Ok(summary) = RunSummary::decode(m.data) {
+                    rec.log_static(
+                        format!("{prefix}/run/summary"),
+                        &TextDocument::new(summary_text(&summary)),
+                    )
+                    .map_err(|e| write_error(target, e))?;
+                }
+            }
             Route::Scene => {
                 let update = SceneUpdate::decode(m.data).map_err(|e| ReplayError::Decode {
                     path: recording.path().to_path_buf(),
@@ -260,10 +349,34 @@ fn replay_one(
             }
         }
     }
+    // Vehicle i's first wheel in traffic order, from the contact paths seen.
+    let mut per_vehicle: BTreeMap<usize, usize> = BTreeMap::new();
+    for (path, _) in &entities {
+        let rest = path.strip_prefix(&format!("{prefix}/vehicles/"));
+        if let Some((i, j)) = rest.and_then(|r| {
+            let mut p = r.split('/');
+            let i: usize = p.next()?.parse().ok()?;
+            (p.next()? == "contacts" && p.next()? == "force").then_some(())?;
+            Some((i, p.next()?.parse::<usize>().ok()?))
+        }) {
+            let n = per_vehicle.entry(i).or_insert(0);
+            *n = (*n).max(j + 1);
+        }
+    }
+    let vehicles = per_vehicle.keys().next_back().map_or(0, |i| i + 1);
+    let mut first_wheel = vec![0; vehicles];
+    let mut wheels = 0;
+    for (i, first) in first_wheel.iter_mut().enumerate() {
+        *first = wheels;
+        wheels += per_vehicle.get(&i).copied().unwrap_or(0);
+    }
     for (path, c) in &entities {
+        let local = path
+            .strip_prefix(&format!("{prefix}/"))
+            .unwrap_or(path.as_str());
         rec.log_static(
             path.as_str(),
-            &SeriesLines::new().with_names([format!("{} — {}", series_name(&c.field), input.name)]),
+            &series_style(local, &c.field, Some(slot), &input.name, &first_wheel, wheels),
         )
         .map_err(|e| write_error(target, e))?;
         let columns = Scalars::new(c.values.iter().copied())
