@@ -97,16 +97,19 @@ pub struct PlotInput {
     pub path: PathBuf,
 }
 
+/// Samples (log time \[ns\], value) by (topic, field path).
+pub type TopicSamples = BTreeMap<(String, String), Vec<(u64, f64)>>;
+
+/// A curve before unit scaling: label, colour, style, (x, y in SI units).
+type RawCurve = (String, Rgb, Dash, Vec<(f64, f64)>);
+
 /// The samples (log time \[ns\], value) of every numeric field of the
 /// topics `topics` of `path`, by (topic, field path), decimated to at most
 /// about [`MAX_POINTS`] each.
 ///
 /// # Errors
 /// [`ReplayError`] of the recording (unreadable, undecodable).
-pub fn read_topics(
-    path: &Path,
-    topics: &BTreeSet<String>,
-) -> Result<BTreeMap<(String, String), Vec<(u64, f64)>>, ReplayError> {
+pub fn read_topics(path: &Path, topics: &BTreeSet<String>) -> Result<TopicSamples, ReplayError> {
     let recording = Recording::open(path)?;
     let mut routes: BTreeMap<u16, (String, Flattener, FieldTable)> = BTreeMap::new();
     for ch in recording.channels().values() {
@@ -139,7 +142,7 @@ pub fn read_topics(
         .values()
         .map(|c| (c.id, c.message_count))
         .collect();
-    let mut out: BTreeMap<(String, String), Vec<(u64, f64)>> = BTreeMap::new();
+    let mut out: TopicSamples = BTreeMap::new();
     let mut seen: BTreeMap<u16, u64> = BTreeMap::new();
     let mut stream = recording.messages(Some(routes.keys().copied().collect()))?;
     while let Some(m) = stream.next_message()? {
@@ -149,7 +152,7 @@ pub fn read_topics(
         let k = seen.entry(m.channel).or_insert(0);
         let n = counts.get(&m.channel).copied().unwrap_or(0);
         let stride = n.div_ceil(MAX_POINTS).max(1);
-        let keep = *k % stride == 0 || *k + 1 == n;
+        let keep = (*k).is_multiple_of(stride) || *k + 1 == n;
         *k += 1;
         if !keep {
             continue;
@@ -236,12 +239,7 @@ fn vehicle_of(topic: &str) -> Option<usize> {
 
 /// Builds the panels from raw curves in SI units (label, color, dash,
 /// samples) with one unit per panel.
-fn panel(
-    title: &str,
-    quantity: &str,
-    unit: &str,
-    raw: Vec<(String, Rgb, Dash, Vec<(f64, f64)>)>,
-) -> Panel {
+fn panel(title: &str, quantity: &str, unit: &str, raw: Vec<RawCurve>) -> Panel {
     let peak = raw
         .iter()
         .flat_map(|c| c.3.iter().map(|p| p.1.abs()))
@@ -426,7 +424,7 @@ pub fn fields_figure(
     if axis == XAxis::Position {
         topics.insert(STATE_POSITION.0.into());
     }
-    let mut raw: Vec<Vec<(String, Rgb, Dash, Vec<(f64, f64)>)>> = vec![Vec::new(); fields.len()];
+    let mut raw: Vec<Vec<RawCurve>> = vec![Vec::new(); fields.len()];
     for (k, input) in inputs.iter().enumerate() {
         let data = read_topics(&input.path, &topics)?;
         let position = data

@@ -379,7 +379,9 @@ pub fn first_scene_extent(rec: &Recording) -> Result<Option<(f64, f64, f64, f64)
     let Some(m) = stream.next_message()? else {
         return Ok(None);
     };
-    Ok(SceneUpdate::decode(m.data).ok().and_then(|u| scene_extent(&u)))
+    Ok(SceneUpdate::decode(m.data)
+        .ok()
+        .and_then(|u| scene_extent(&u)))
 }
 
 /// Lateral offsets \[m\] of the runs' bridges in a replay from the

@@ -19,15 +19,13 @@ use crate::record::proto::foxglove::SceneUpdate;
 use crate::record::proto::RunSummary;
 use crate::record::topics::{MESSAGE_ENCODING, SCHEMA_ENCODING};
 use crate::replay::flatten::message_descriptor;
-use crate::replay::relog::{
-    differences, first_scene_extent, run_offsets, scene_spacing, RunInput,
-};
+use crate::replay::relog::{differences, first_scene_extent, run_offsets, scene_spacing, RunInput};
 use crate::replay::{Alignment, DiffOptions, FieldTable, Flattener, Recording, ReplayError};
 use crate::viewer::paths::{entity_path, series_name};
 use crate::viewer::RerunTarget;
 use ::rerun::{
-    components::Radius, Points3D, RecordingStream, Scalars, SeriesLines, TextDocument,
-    TimeColumn, Transform3D, ViewCoordinates,
+    components::Radius, Points3D, RecordingStream, Scalars, SeriesLines, TextDocument, TimeColumn,
+    Transform3D, ViewCoordinates,
 };
 use prost::Message;
 use std::collections::BTreeMap;
@@ -149,8 +147,11 @@ pub fn replay_to_rerun(
                 continue;
             };
             let base = format!("runs/{}/scene", input.name);
-            rec.log_static(base.as_str(), &Transform3D::from_translation([0.0, *y as f32, 0.0]))
-                .map_err(|e| write_error(&t, e))?;
+            rec.log_static(
+                base.as_str(),
+                &Transform3D::from_translation([0.0, *y as f32, 0.0]),
+            )
+            .map_err(|e| write_error(&t, e))?;
             rec.log_static(
                 format!("{base}/run_label"),
                 &Points3D::new([[
@@ -376,7 +377,14 @@ fn replay_one(
             .unwrap_or(path.as_str());
         rec.log_static(
             path.as_str(),
-            &series_style(local, &c.field, Some(slot), &input.name, &first_wheel, wheels),
+            &series_style(
+                local,
+                &c.field,
+                Some(slot),
+                &input.name,
+                &first_wheel,
+                wheels,
+            ),
         )
         .map_err(|e| write_error(target, e))?;
         let columns = Scalars::new(c.values.iter().copied())

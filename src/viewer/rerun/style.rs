@@ -47,11 +47,9 @@ pub fn series_style(
         _ => live,
     };
     let (name, color, width) = match path {
-        "bridge/midspan/displacement" => (
-            format!("dynamic w [m]{suffix}"),
-            hue(palette::DYNAMIC),
-            2.5,
-        ),
+        "bridge/midspan/displacement" => {
+            (format!("dynamic w [m]{suffix}"), hue(palette::DYNAMIC), 2.5)
+        }
         "bridge/midspan/static_displacement" => (
             format!("static w [m]{suffix}"),
             match run {
