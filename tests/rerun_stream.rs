@@ -141,6 +141,32 @@ fn a_replay_of_two_runs_with_differences_passes_rerun_rrd_verify() {
     assert!(s.diff_series > 20, "{s:?}");
     let (ok, text) = rerun_cli(&["rrd", "verify"], &[&out]);
     assert!(ok, "rerun rrd verify: {text}");
+    // What the viewer shows, as `rerun rrd print -vvv` dumps it: the
+    // recording's name and properties, series named and coloured from the
+    // palette (run a blue, run b orange), the summaries, and a blueprint
+    // with the differences split per quantity.
+    let (ok, dump) = rerun_cli(&["rrd", "print", "-vvv"], &[&out]);
+    assert!(ok, "rerun rrd print: {}", &dump[..dump.len().min(2000)]);
+    let rgba = |c: vbi::viewer::palette::Rgb| u32::from_be_bytes([c.0, c.1, c.2, 255]).to_string();
+    for needed in [
+        "[example1-case2 · coupled vs uncoupled-modal]".to_owned(),
+        "[dynamic w [m] — coupled]".into(),
+        "[static w [m] — uncoupled]".into(),
+        "[wheel 1 F [N] — uncoupled]".into(),
+        format!("[{}]", rgba(vbi::viewer::palette::run(0))),
+        format!("[{}]", rgba(vbi::viewer::palette::run(1))),
+        "[uncoupled-modal]".into(),
+        "[Summary: coupled]".into(),
+        "[Midspan deflection w [m] (up +; static grey)]".into(),
+        "[Contact force per wheel F [N] (compression +)]".into(),
+        "[Δ midspan deflection w a − b [m]]".into(),
+        "[Δ contact force F a − b [N]]".into(),
+        "[sim_time]".into(),
+        "impact factor ".into(),
+        "run coupled".into(),
+    ] {
+        assert!(dump.contains(&needed), "{needed:?} not in the replay's rrd");
+    }
 }
 
 /// Entity paths holding scalar series in an `.rrd`, from `rerun rrd print`
