@@ -1,8 +1,11 @@
 //! The 3-D scene of a run, for Foxglove's 3-D panel: the deck drawn from the
 //! modal state, the vehicles as boxes moving with their bounce, pitch and roll,
 //! their wheels, and the contact forces as arrows, as one
-//! `foxglove.SceneUpdate` per frame plus one `foxglove.FrameTransform` per
-//! vehicle. A [`Scene`] is built once from the problem (it allocates every
+//! `foxglove.SceneUpdate` per frame plus one `foxglove.FrameTransforms`
+//! holding every vehicle's frame (one message, so that a seek, which delivers
+//! the last message of each topic, places every vehicle). A vehicle's frame
+//! has x along its direction of travel: a vehicle driving towards −x is
+//! turned 180° about z, so a camera following it looks ahead. A [`Scene`] is built once from the problem (it allocates every
 //! message) and refilled in place from a [`Snapshot`] by [`Scene::update`],
 //! which allocates nothing.
 //!
@@ -25,8 +28,8 @@ mod vehicle;
 
 use crate::record::proto::foxglove::{
     line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
-    KeyValuePair, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, TextPrimitive,
-    TriangleListPrimitive, Vector3,
+    FrameTransforms, KeyValuePair, LinePrimitive, Point3, Pose, Quaternion, SceneEntity,
+    SceneUpdate, TextPrimitive, TriangleListPrimitive, Vector3,
 };
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::{Problem, Snapshot};
@@ -111,7 +114,7 @@ pub struct Scene {
     vehicles: Vec<VehicleGlyph>,
     arrow_per_newton: f64,
     update: SceneUpdate,
-    transforms: Vec<FrameTransform>,
+    transforms: FrameTransforms,
 }
 
 // Entity order in the SceneUpdate: the deck first, then vehicle i's body and
@@ -183,7 +186,7 @@ impl Scene {
                 deletions: Vec::new(),
                 entities,
             },
-            transforms,
+            transforms: FrameTransforms { transforms },
         })
     }
 
@@ -203,8 +206,9 @@ impl Scene {
         &self.update
     }
 
-    /// Pose of each vehicle's frame in the bridge frame at the last update (`/tf`).
-    pub fn transforms(&self) -> &[FrameTransform] {
+    /// Pose of each vehicle's frame in the bridge frame at the last update
+    /// (`/tf`, one message for every vehicle).
+    pub fn transforms(&self) -> &FrameTransforms {
         &self.transforms
     }
 
@@ -227,7 +231,11 @@ impl Scene {
                     .surface_heights_into(&snap.q, scale, &mut surface.points);
             }
         }
-        for (glyph, tf) in self.vehicles.iter().zip(self.transforms.iter_mut()) {
+        for (glyph, tf) in self
+            .vehicles
+            .iter()
+            .zip(self.transforms.transforms.iter_mut())
+        {
             let pose = glyph.body_pose(snap, scale);
             if let Some(body) = entities.next() {
                 body.timestamp = Some(stamp);
@@ -237,7 +245,7 @@ impl Scene {
             }
             tf.timestamp = Some(stamp);
             tf.translation = pose.position;
-            tf.rotation = pose.orientation;
+            tf.rotation = Some(glyph.frame_orientation(&pose));
             let Some(wheels) = entities.next() else {
                 continue;
             };
@@ -422,7 +430,39 @@ fn deck_entity(
         color: Some(TEXT_COLOR),
         text: format!("deformation \u{d7}{}", format_scale(scale)),
     }];
+    e.texts.push(TextPrimitive {
+        pose: Some(Pose {
+            position: Some(Vector3 {
+                x: 0.5 * (x0 + x1),
+                y,
+                z: 0.18 * length,
+            }),
+            orientation: Some(IDENTITY),
+        }),
+        billboard: true,
+        font_size: 15.0,
+        scale_invariant: true,
+        color: Some(TEXT_COLOR),
+        text: force_scale_text(dims.arrow_per_newton, length),
+    });
     e
+}
+
+/// The force arrows' scale as the scene states it for a deck of `length`
+/// \[m\]: a round force near the largest static wheel load and its arrow
+/// length, and the sign convention, e.g. `force arrows: 50 kN = 2.5 m,
+/// compression + (down)`.
+pub fn force_scale_text(arrow_per_newton: f64, length: f64) -> String {
+    let reference = layout::nice_floor(0.1 * length / arrow_per_newton.max(f64::MIN_POSITIVE));
+    let force = if reference >= 1e3 {
+        format!("{} kN", reference / 1e3)
+    } else {
+        format!("{reference} N")
+    };
+    format!(
+        "force arrows: {force} = {:.3} m, compression + (down)",
+        reference * arrow_per_newton
+    )
 }
 
 fn vehicle_entities(
@@ -479,5 +519,15 @@ fn vehicle_entities(
         };
         n
     ];
+    // Contact c (in traffic order) has the colour of its curve in the plots.
+    for (arrow, c) in wheels.arrows.iter_mut().zip(glyph.contacts.clone()) {
+        let w = crate::viewer::palette::wheel(c);
+        arrow.color = Some(rgba(
+            f64::from(w.0) / 255.0,
+            f64::from(w.1) / 255.0,
+            f64::from(w.2) / 255.0,
+            1.0,
+        ));
+    }
     (body, wheels)
 }
