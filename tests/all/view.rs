@@ -375,6 +375,11 @@ fn replay_mcap_puts_each_run_in_its_own_frames_and_keeps_its_config() {
 fn foxglove_decoder_sees_every_vehicle_after_a_seek_and_per_run_frames() {
     let node = std::process::Command::new("node").arg("--version").output();
     if !node.is_ok_and(|o| o.status.success()) {
+        // CI sets VBI_REQUIRE_NODE so that a missing Node.js fails there.
+        assert!(
+            std::env::var_os("VBI_REQUIRE_NODE").is_none(),
+            "VBI_REQUIRE_NODE is set but `node` does not run: install Node.js 20 (Debian: apt install nodejs npm)"
+        );
         eprintln!("node not installed: the Foxglove decoder check of tests/js/ is skipped");
         return;
     }
