@@ -50,11 +50,24 @@ pub(super) fn assemble(cfg: &LoadedConfig, parts: BridgeParts) -> Result<Model, 
         probe: (probe_x, probe_y),
         influence,
     } = parts;
-    if cfg.config.vehicles.is_empty() {
-        return Err(cfg.key_error("vehicles", "add at least one [[vehicles]] table"));
+    let lateral = deck.y_range();
+    let random = super::traffic::traffic(cfg, range, lateral)?;
+    if random.is_none() && cfg.config.vehicles.is_empty() {
+        return Err(cfg.key_error(
+            "vehicles",
+            "add at least one [[vehicles]] table (or a [traffic] section)",
+        ));
+    }
+    if let Some(random) = random {
+        return super::traffic::assemble_traffic(
+            cfg,
+            random,
+            (modal, two_xi_omega, deck, fe, range),
+            (probe_x, probe_y),
+            influence,
+        );
     }
     let t1 = 2.0 * std::f64::consts::PI / modal.omega()[0];
-    let lateral = deck.y_range();
     let mut traffic = Vec::with_capacity(cfg.config.vehicles.len());
     for (i, table) in cfg.config.vehicles.iter().enumerate() {
         let run = vehicle_run(cfg, i, table.clone(), range, t1)?;

@@ -30,6 +30,9 @@ pub struct Model {
     pub crossing_time: f64,
     /// The named point probes of `[[probes]]` (`/bridge/probes`), config order.
     pub probes: Vec<crate::solver::probe::PointProbe>,
+    /// A `[traffic]` run: the generated vehicles (the problem's, in order)
+    /// and when each is in the supersystem; `None` for `[[vehicles]]`.
+    pub traffic: Option<crate::solver::active::ActiveTraffic>,
 }
 
 impl Model {
@@ -63,6 +66,7 @@ impl Model {
             probe,
             crossing_time,
             probes: Vec::new(),
+            traffic: None,
         }
     }
 }

@@ -187,6 +187,7 @@ fn placeholder_config() -> Config {
         bridge: toml::Table::new(),
         vehicles: vec![],
         roughness: None,
+        traffic: None,
         probes: Vec::new(),
         solver: Default::default(),
     }

@@ -15,7 +15,12 @@ pub struct Config {
     /// [`super::fem::ShellBridgeConfig`] for `shell`, [`super::fem::GirderBridgeConfig`] for `girder`.
     pub bridge: toml::Table,
     /// One table per vehicle (`[[vehicles]]`); each is checked against its `type`.
+    /// Empty (absent) only with `[traffic]`.
+    #[serde(default)]
     pub vehicles: Vec<toml::Table>,
+    /// Random traffic instead of `[[vehicles]]` (see [`super::traffic`]).
+    #[serde(default)]
+    pub traffic: Option<toml::Table>,
     /// Deck roughness; absent means a smooth deck.
     #[serde(default)]
     pub roughness: Option<toml::Table>,

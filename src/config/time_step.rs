@@ -73,7 +73,15 @@ pub fn scenario_with_stability(
     }
     let t_end = model.crossing_time + tail;
     let samples = 257;
-    let stability = known.unwrap_or_else(|| stability_limit(&model.problem, t_end, samples));
+    let stability = known.unwrap_or_else(|| match &model.traffic {
+        // A traffic's limit from one vehicle per kind and lane (the whole
+        // list would be a dense matrix of every vehicle's dofs).
+        Some(traffic) => {
+            let (proxy, stay) = traffic.stability_problem(&model.problem);
+            stability_limit(&proxy, stay + tail, samples)
+        }
+        None => stability_limit(&model.problem, t_end, samples),
+    });
     let accuracy = (s.method == Method::CoupledImplicit).then(|| accuracy_step(&model.problem));
     let mut warnings = Vec::new();
     let dt = match s.dt {

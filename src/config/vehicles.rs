@@ -11,7 +11,7 @@ use crate::solver::problem::VehicleRun;
 use nalgebra::{DMatrix, DVector};
 
 /// Vehicle types and the keys each takes besides the motion keys.
-const VEHICLE_TYPES: [&str; 8] = [
+pub(super) const VEHICLE_TYPES: [&str; 8] = [
     "moving-force",
     "quarter-car",
     "rigid-bar",
@@ -147,7 +147,7 @@ pub(super) fn vehicle_run(
     })
 }
 
-fn vehicle_model(
+pub(super) fn vehicle_model(
     cfg: &LoadedConfig,
     prefix: &str,
     kind: &str,

@@ -9,6 +9,7 @@ pub mod modal;
 pub mod plate;
 pub mod roughness;
 pub mod sparse_modes;
+pub mod traffic;
 pub mod vehicle;
 
 /// Most element dofs that can contribute to the deck's vertical displacement at

@@ -44,6 +44,8 @@ pub struct McapRecorder {
     midspan_ch: ChannelId,
     modal_ch: ChannelId,
     summary_ch: ChannelId,
+    /// `/traffic/vehicles`, registered for a `[traffic]` run.
+    traffic_ch: Option<ChannelId>,
     midspan: MidspanDeflection,
     modal: ModalState,
     vehicles: Vec<VehicleChannels>,
@@ -132,6 +134,10 @@ impl McapRecorder {
             None
         };
         let summary_ch = sink.add_topic(Topic::RunSummary)?;
+        let traffic_ch = match scenario.model.traffic {
+            Some(_) => Some(sink.add_topic(Topic::TrafficVehicles)?),
+            None => None,
+        };
         let scene_chs = match scene {
             Some(_) => Some((sink.add_topic(Topic::Scene)?, sink.add_topic(Topic::Tf)?)),
             None => None,
@@ -142,6 +148,7 @@ impl McapRecorder {
             midspan_ch,
             modal_ch,
             summary_ch,
+            traffic_ch,
             midspan: MidspanDeflection {
                 x: scenario.model.probe.x,
                 ..Default::default()
@@ -239,6 +246,9 @@ fn write_header(
             format!("{}", s.deformation_scale),
         );
     }
+    if let Some(traffic) = &scenario.model.traffic {
+        meta.insert("traffic".to_string(), traffic.metadata_table());
+    }
     meta.insert("config".to_string(), loaded.resolved_toml.clone());
     sink.write_metadata(RUN_METADATA, &meta)?;
     sink.attach(
@@ -279,6 +289,17 @@ impl Sink for McapRecorder {
         self.sink.write(scene_ch, t, frame.update)?;
         for tf in frame.transforms {
             self.sink.write(tf_ch, t, tf)?;
+        }
+        Ok(())
+    }
+
+    fn traffic(
+        &mut self,
+        vehicles: &super::proto::TrafficVehicles,
+        time: f64,
+    ) -> Result<(), SinkError> {
+        if let Some(ch) = self.traffic_ch {
+            self.sink.write(ch, time_ns(time), vehicles)?;
         }
         Ok(())
     }

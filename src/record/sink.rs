@@ -70,6 +70,20 @@ pub trait Sink {
     /// # Errors
     /// [`SinkError`] if the data cannot be written or the sink closed.
     fn finish(self: Box<Self>, summary: &RunSummary, time: f64) -> Result<(), SinkError>;
+
+    /// Takes a `[traffic]` run's vehicle list with their maxima, stamped at
+    /// simulated time `time` [s] (once, before [`Sink::finish`]); a sink
+    /// without a traffic channel ignores it.
+    ///
+    /// # Errors
+    /// [`SinkError`] if the data cannot be written.
+    fn traffic(
+        &mut self,
+        _vehicles: &super::proto::TrafficVehicles,
+        _time: f64,
+    ) -> Result<(), SinkError> {
+        Ok(())
+    }
 }
 
 /// Every sink of a run, called in the order they were added.
@@ -112,6 +126,21 @@ impl Sinks {
     pub fn scene(&mut self, frame: &SceneFrame) -> Result<(), SinkError> {
         for s in &mut self.sinks {
             s.scene(frame)?;
+        }
+        Ok(())
+    }
+
+    /// Hands a traffic run's vehicle list to every sink (see [`Sink::traffic`]).
+    ///
+    /// # Errors
+    /// The first sink's [`SinkError`].
+    pub fn traffic(
+        &mut self,
+        vehicles: &super::proto::TrafficVehicles,
+        time: f64,
+    ) -> Result<(), SinkError> {
+        for s in &mut self.sinks {
+            s.traffic(vehicles, time)?;
         }
         Ok(())
     }

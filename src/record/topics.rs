@@ -11,6 +11,7 @@
 //! | `/vehicles/<i>/contacts` | `vbi.WheelContacts`     |
 //! | `/run/summary`           | `vbi.RunSummary`        |
 //! | `/solver/iterations`     | `vbi.SolverIterations`  |
+//! | `/traffic/vehicles`      | `vbi.TrafficVehicles`   |
 //! | `/scene`                 | `foxglove.SceneUpdate`  |
 //! | `/tf`                    | `foxglove.FrameTransform` |
 //!
@@ -46,6 +47,7 @@ const MODAL: &str = "/bridge/modal";
 const PROBES: &str = "/bridge/probes";
 const RUN_SUMMARY: &str = "/run/summary";
 const SOLVER_ITERATIONS: &str = "/solver/iterations";
+const TRAFFIC_VEHICLES: &str = "/traffic/vehicles";
 const SCENE: &str = "/scene";
 const TF: &str = "/tf";
 /// The topics that only feed a 3-D viewer (the scene and its transforms):
@@ -75,6 +77,9 @@ pub enum Topic {
     /// `/solver/iterations` → [`proto::SolverIterations`], per recorded step
     /// of the uncoupled (iterative) methods only.
     SolverIterations,
+    /// `/traffic/vehicles` → [`proto::TrafficVehicles`], one message at the
+    /// end of a `[traffic]` run: the generated list and per-vehicle maxima.
+    TrafficVehicles,
     /// `/scene` → [`proto::foxglove::SceneUpdate`]: deck, vehicles and
     /// contact forces drawn for Foxglove's 3-D panel.
     Scene,
@@ -94,6 +99,7 @@ impl Topic {
             Topic::VehicleContacts(i) => format!("{VEHICLES_PREFIX}{i}{VEHICLE_CONTACTS_SUFFIX}"),
             Topic::RunSummary => RUN_SUMMARY.to_owned(),
             Topic::SolverIterations => SOLVER_ITERATIONS.to_owned(),
+            Topic::TrafficVehicles => TRAFFIC_VEHICLES.to_owned(),
             Topic::Scene => SCENE.to_owned(),
             Topic::Tf => TF.to_owned(),
         }
@@ -110,6 +116,7 @@ impl Topic {
             Topic::VehicleContacts(_) => proto::WheelContacts::full_name(),
             Topic::RunSummary => proto::RunSummary::full_name(),
             Topic::SolverIterations => proto::SolverIterations::full_name(),
+            Topic::TrafficVehicles => proto::TrafficVehicles::full_name(),
             Topic::Scene => proto::foxglove::SceneUpdate::full_name(),
             Topic::Tf => proto::foxglove::FrameTransform::full_name(),
         }
@@ -124,6 +131,7 @@ impl Topic {
             PROBES => return Some(Topic::Probes),
             RUN_SUMMARY => return Some(Topic::RunSummary),
             SOLVER_ITERATIONS => return Some(Topic::SolverIterations),
+            TRAFFIC_VEHICLES => return Some(Topic::TrafficVehicles),
             SCENE => return Some(Topic::Scene),
             TF => return Some(Topic::Tf),
             _ => {}
@@ -169,6 +177,7 @@ mod tests {
             Topic::VehicleContacts(3),
             Topic::RunSummary,
             Topic::SolverIterations,
+            Topic::TrafficVehicles,
             Topic::Scene,
             Topic::Tf,
         ] {

@@ -7,6 +7,9 @@
 
 pub mod compare;
 mod summary;
+mod traffic;
+
+pub use traffic::{midspan_history_traffic, VehicleMaxima};
 
 use crate::config::schema::Method;
 use crate::config::{LoadedConfig, Scenario};
@@ -268,17 +271,30 @@ pub fn execute(
     let mut tracked = Tracked::default();
     let bar = opts.progress.then(|| progress_bar(scenario.steps + 1));
     let started = Instant::now();
-    let (steps, end) = match stepper_for(scenario) {
-        Err(e) => (0, End::Failed(e)),
-        Ok(mut stepper) => drive(
+    let (steps, end) = if let Some(traffic) = &scenario.model.traffic {
+        tracked.maxima = VehicleMaxima::new(scenario.model.problem.traffic.len());
+        traffic::drive_traffic(
             scenario,
+            traffic,
             opts,
-            stepper.as_mut(),
             &mut sinks,
             scene.as_mut(),
             &mut tracked,
             bar.as_ref(),
-        )?,
+        )?
+    } else {
+        match stepper_for(scenario) {
+            Err(e) => (0, End::Failed(e)),
+            Ok(mut stepper) => drive(
+                scenario,
+                opts,
+                stepper.as_mut(),
+                &mut sinks,
+                scene.as_mut(),
+                &mut tracked,
+                bar.as_ref(),
+            )?,
+        }
     };
     let wall_time = started.elapsed();
     if let Some(bar) = bar {
@@ -293,6 +309,8 @@ pub fn execute(
 struct Tracked {
     peaks: PeakTracker,
     extremes: Extremes,
+    /// A traffic run's per-vehicle maxima (empty otherwise).
+    maxima: VehicleMaxima,
 }
 
 /// The stepping loop: steps to the end (or a failure, or the interrupt),
@@ -419,6 +437,10 @@ fn finish(
         End::Interrupted { time } => time,
         _ => steps as f64 * scenario.dt,
     };
+    let mut sinks = sinks;
+    if let Some(t) = &scenario.model.traffic {
+        sinks.traffic(&traffic::vehicle_list(scenario, t, &tracked.maxima), time)?;
+    }
     sinks.finish(&summary, time)?;
     let path = opts.output.to_path_buf();
     match end {
@@ -467,6 +489,9 @@ impl MidspanHistory {
 
 /// Steps `scenario` with its method and collects the probe history.
 pub fn midspan_history(scenario: &Scenario) -> Result<MidspanHistory, SolverError> {
+    if let Some(traffic) = &scenario.model.traffic {
+        return midspan_history_traffic(scenario, traffic).map(|(h, _)| h);
+    }
     let mut stepper = stepper_for(scenario)?;
     let probe = &scenario.model.probe;
     let n = scenario.steps as usize + 1;

@@ -133,6 +133,14 @@ impl<'a> CoupledStepper<'a> {
     /// Prepares the stepper at t = 0: bridge at rest and undeformed, every
     /// vehicle in static equilibrium on the road under its wheels.
     pub fn new(problem: &'a Problem, dt: f64) -> Result<Self, SolverError> {
+        Self::new_at(problem, dt, 0)
+    }
+
+    /// [`Self::new`] starting at step `first` (t = first · Δt): bridge at rest,
+    /// every vehicle in static equilibrium on the road under its wheels then.
+    /// A traffic run starts one per change of the vehicles on the bridge and
+    /// carries the state over with [`Self::levels_mut`].
+    pub fn new_at(problem: &'a Problem, dt: f64, first: u64) -> Result<Self, SolverError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SolverError::TimeStep { dt });
         }
@@ -251,7 +259,7 @@ impl<'a> CoupledStepper<'a> {
             s: vec![0.0; m * m],
             lambda: vec![0.0; m],
             inv_diag: vec![0.0; m],
-            step: 0,
+            step: first,
             snapshot: Snapshot::for_problem(problem),
         };
         stepper.initialise();
@@ -261,7 +269,7 @@ impl<'a> CoupledStepper<'a> {
     /// δ₀ from static equilibrium, δ̇₀ = 0, δ̈₀ from the equation of motion and
     /// the starting value δ₋Δₜ = δ₀ − Δt δ̇₀ + Δt²/2 δ̈₀ (Figure 6, step 4.2).
     fn initialise(&mut self) {
-        self.update_contacts(0.0);
+        self.update_contacts(self.step as f64 * self.dt);
         let r = self.r;
         let mut road = Vec::new();
         for (vi, run) in self.problem.traffic.iter().enumerate() {
@@ -440,6 +448,12 @@ impl<'a> CoupledStepper<'a> {
     /// Time step Δt [s].
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+
+    /// The two time levels held, δₙ₋₁ and δₙ (n = the next step's index):
+    /// the r modal coordinates, then each vehicle's dofs in problem order.
+    pub(crate) fn levels_mut(&mut self) -> (&mut [f64], &mut [f64]) {
+        (&mut self.d_prev, &mut self.d_curr)
     }
 
     /// Advances δ from tₙ to tₙ₊₁ and fills [`Self::snapshot`] with the complete

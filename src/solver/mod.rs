@@ -1,6 +1,7 @@
 //! Time stepping of the vehicle–bridge system. No I/O: steppers fill a
 //! [`problem::Snapshot`]; recorders elsewhere turn it into channels.
 
+pub mod active;
 pub mod coupled;
 mod dense;
 pub mod implicit;

@@ -193,6 +193,19 @@ impl<'a> ImplicitStepper<'a> {
     /// consistent acceleration a₀ = −M⁻¹N₀) for step `dt` \[s\] and spectral
     /// radius `rho_inf` ∈ [0, 1].
     pub fn new(problem: &'a Problem, dt: f64, rho_inf: f64) -> Result<Self, SolverError> {
+        Self::new_at(problem, dt, rho_inf, 0)
+    }
+
+    /// [`Self::new`] holding the state of step `first` (t = first · Δt):
+    /// bridge at rest, every vehicle in static equilibrium then. A traffic
+    /// run starts one per change of the vehicles on the bridge and carries
+    /// the state over with [`Self::levels_mut`].
+    pub fn new_at(
+        problem: &'a Problem,
+        dt: f64,
+        rho_inf: f64,
+        first: u64,
+    ) -> Result<Self, SolverError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SolverError::TimeStep { dt });
         }
@@ -314,7 +327,7 @@ impl<'a> ImplicitStepper<'a> {
             pivots: vec![0; m],
             lambda: vec![0.0; m],
             scratch: vec![0.0; max_ndv],
-            step: 0,
+            step: first,
             started: false,
             snapshot: Snapshot::for_problem(problem),
         };
@@ -324,7 +337,7 @@ impl<'a> ImplicitStepper<'a> {
 
     /// δ₀ from static equilibrium on the road, δ̇₀ = 0, a₀ = −M⁻¹N(0, δ₀, 0).
     fn initialise(&mut self, mass_inv: &[Vec<f64>]) {
-        self.update_contacts(0.0);
+        self.update_contacts(self.step as f64 * self.dt);
         let r = self.r;
         let mut road = Vec::new();
         for (vi, run) in self.problem.traffic.iter().enumerate() {
@@ -454,6 +467,12 @@ impl<'a> ImplicitStepper<'a> {
     /// The generalized-α parameters in use.
     pub fn parameters(&self) -> AlphaParameters {
         self.params
+    }
+
+    /// The state held, d, v, a and Nₙ (each the r modal coordinates, then
+    /// each vehicle's dofs in problem order).
+    pub(crate) fn levels_mut(&mut self) -> [&mut [f64]; 4] {
+        [&mut self.d, &mut self.v, &mut self.a, &mut self.n_prev]
     }
 
     /// The first call hands out the initial state (t = 0); every later call
