@@ -62,7 +62,7 @@ pub(super) fn assemble(cfg: &LoadedConfig, parts: BridgeParts) -> Result<Model, 
         return super::traffic::assemble_traffic(
             cfg,
             random,
-            (modal, two_xi_omega, deck, fe, range),
+            (modal, two_xi_omega, deck, Some(fe), range),
             (probe_x, probe_y),
             influence,
         );

@@ -81,6 +81,9 @@ impl Deck for SharedDeck {
 /// The model of `cfg` on a prebuilt bridge: `cfg.config.bridge` must be the
 /// table `bridge` was built from (the caller's cache key).
 pub fn build_model_on(cfg: &LoadedConfig, bridge: &BridgeTemplate) -> Result<Model, ConfigError> {
+    if cfg.config.traffic.is_some() {
+        return build_traffic_on(cfg, bridge);
+    }
     if cfg.config.vehicles.is_empty() {
         return Err(cfg.key_error("vehicles", "add at least one [[vehicles]] table"));
     }
@@ -142,4 +145,33 @@ pub fn build_scenario_on(
     stability: Option<StabilityLimit>,
 ) -> Result<Scenario, ConfigError> {
     scenario_with_stability(cfg, build_model_on(cfg, bridge)?, stability)
+}
+
+/// [`build_model_on`] for a `[traffic]` config: the traffic's tail of
+/// [`super::assemble`] on the template's bridge.
+fn build_traffic_on(cfg: &LoadedConfig, bridge: &BridgeTemplate) -> Result<Model, ConfigError> {
+    let range = bridge.deck.x_range();
+    let Some(random) = super::traffic::traffic(cfg, range, bridge.deck.y_range())? else {
+        return Err(cfg.key_error("traffic", "missing [traffic] section"));
+    };
+    let influence = bridge.influence.clone();
+    let fe = match cfg.config.solver.method {
+        Method::UncoupledFull => bridge.fe.clone(),
+        _ => None,
+    };
+    let mut model = super::traffic::assemble_traffic(
+        cfg,
+        random,
+        (
+            bridge.modal.clone(),
+            bridge.two_xi_omega.clone(),
+            Box::new(SharedDeck(bridge.deck.clone())),
+            fe,
+            range,
+        ),
+        (bridge.probe_x, bridge.probe_y),
+        Box::new(move |x, y| influence(x, y)),
+    )?;
+    model.probes = super::probes::point_probes(cfg, &model.problem)?;
+    Ok(model)
 }

@@ -216,7 +216,8 @@ pub(super) fn traffic(
             (Some(flow), None) => {
                 check_positive(cfg, &format!("{p}.flow"), flow)?;
                 let mean = 3600.0 / flow;
-                let min_gap = check_non_negative(cfg, &format!("{p}.min_gap"), l.min_gap.unwrap_or(0.0))?;
+                let min_gap =
+                    check_non_negative(cfg, &format!("{p}.min_gap"), l.min_gap.unwrap_or(0.0))?;
                 if min_gap >= mean {
                     return Err(cfg.key_error(
                         &format!("{p}.min_gap"),
@@ -236,10 +237,9 @@ pub(super) fn traffic(
                     ));
                 }
                 if h.is_empty() {
-                    return Err(cfg.key_error(
-                        &format!("{p}.headways"),
-                        "give at least one headway [s]",
-                    ));
+                    return Err(
+                        cfg.key_error(&format!("{p}.headways"), "give at least one headway [s]")
+                    );
                 }
                 for (k, &v) in h.iter().enumerate() {
                     check_non_negative(cfg, &format!("{p}.headways.{k}"), v)?;
@@ -283,7 +283,9 @@ pub(super) fn traffic(
         check_positive(cfg, &format!("{p}.weight"), keys.weight)?;
         let gross = match (keys.gross_weight, keys.gross_weights) {
             (None, None) => GrossWeight::Template,
-            (Some(s), None) => GrossWeight::Drawn(scalar(cfg, &format!("{p}.gross_weight"), s, true)?),
+            (Some(s), None) => {
+                GrossWeight::Drawn(scalar(cfg, &format!("{p}.gross_weight"), s, true)?)
+            }
             (None, Some(w)) => {
                 if w.is_empty() {
                     return Err(cfg.key_error(
@@ -426,7 +428,7 @@ pub(super) fn assemble_traffic(
         crate::model::modal::ModalBasis,
         Vec<f64>,
         Box<dyn crate::model::Deck + Send + Sync>,
-        crate::model::fe_matrices::FullModel,
+        Option<crate::model::fe_matrices::FullModel>,
         (f64, f64),
     ),
     (probe_x, probe_y): (f64, f64),
@@ -472,7 +474,7 @@ pub(super) fn assemble_traffic(
         deck: Box::new(SharedDeck(deck.clone())),
         roughness: RoughnessProfile::flat(),
         traffic: proxies,
-        fe: Some(fe),
+        fe,
     };
     problem.roughness = super::roughness::roughness(cfg, &problem, stay, range)?;
     problem.traffic = runs;

@@ -253,7 +253,11 @@ impl TrafficSpec {
                 });
             }
         }
-        out.sort_by(|a, b| a.entry_time.total_cmp(&b.entry_time).then(a.lane.cmp(&b.lane)));
+        out.sort_by(|a, b| {
+            a.entry_time
+                .total_cmp(&b.entry_time)
+                .then(a.lane.cmp(&b.lane))
+        });
         for (i, v) in out.iter_mut().enumerate() {
             v.id = i;
         }

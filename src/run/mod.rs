@@ -9,7 +9,7 @@ pub mod compare;
 mod summary;
 mod traffic;
 
-pub use traffic::{midspan_history_traffic, VehicleMaxima};
+pub use traffic::{active_stepper, midspan_history_traffic, VehicleMaxima};
 
 use crate::config::schema::Method;
 use crate::config::{LoadedConfig, Scenario};

@@ -14,8 +14,13 @@ use crate::solver::problem::Problem;
 use std::ops::ControlFlow;
 
 /// The method's stepper for the active vehicles' `problem`, handing out step
-/// `first` on its first advance.
-fn build<'p>(
+/// `first` on its first advance (the builder of
+/// [`crate::solver::active::step_active`] for `scenario.method`).
+///
+/// # Errors
+/// The stepper's construction error; [`SolverError::Unsupported`] for the
+/// uncoupled methods.
+pub fn active_stepper<'p>(
     scenario: &Scenario,
     problem: &'p Problem,
     first: u64,
@@ -127,7 +132,7 @@ pub fn midspan_history_traffic(
     let mut maxima = VehicleMaxima::new(problem.traffic.len());
     let first = first_contacts(problem);
     let mut diverged = None;
-    let builder: &BuildStepper<'_> = &|p, k| build(scenario, p, k);
+    let builder: &BuildStepper<'_> = &|p, k| active_stepper(scenario, p, k);
     let done = step_active(
         problem,
         traffic,
@@ -190,7 +195,7 @@ pub(super) fn drive_traffic(
         u64::MAX
     };
     let mut stop: Option<Result<(u64, End), RunError>> = None;
-    let builder: &BuildStepper<'_> = &|p, k| build(scenario, p, k);
+    let builder: &BuildStepper<'_> = &|p, k| active_stepper(scenario, p, k);
     let result = step_active(
         problem,
         traffic,

@@ -178,7 +178,14 @@ impl ActiveTraffic {
             let w = g.gross_weight.unwrap_or(self.templates[g.template].1);
             out.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
-                g.id, g.template, g.lane, g.direction, g.speed, w, self.join_time[i], self.leave_time[i]
+                g.id,
+                g.template,
+                g.lane,
+                g.direction,
+                g.speed,
+                w,
+                self.join_time[i],
+                self.leave_time[i]
             ));
         }
         out
@@ -228,8 +235,8 @@ pub struct ActiveFailure {
 /// Builds the stepper of a problem holding the active vehicles, whose first
 /// [`Stepper::advance`] hands out step `first`. The caller's closure picks
 /// the method.
-pub type BuildStepper<'f> = dyn for<'p> Fn(&'p Problem, u64) -> Result<Box<dyn Resumable + 'p>, SolverError>
-    + 'f;
+pub type BuildStepper<'f> =
+    dyn for<'p> Fn(&'p Problem, u64) -> Result<Box<dyn Resumable + 'p>, SolverError> + 'f;
 
 /// Where vehicle i's dofs and contacts sit in a snapshot of `traffic`.
 fn layout(problem: &Problem) -> (Vec<Range<usize>>, Vec<Range<usize>>) {

@@ -127,6 +127,9 @@ pub fn step(scenario: &Scenario) -> Result<(Figures, u64), (SolverError, u64)> {
         min_force: vec![f64::INFINITY; nv],
         max_force: vec![f64::NEG_INFINITY; nv],
     };
+    if let Some(traffic) = &scenario.model.traffic {
+        return step_traffic(scenario, traffic, &wheels, f);
+    }
     let mut stepper = stepper_for(scenario).map_err(|e| (e, 0))?;
     let probe = &scenario.model.probe;
     for k in 0..=scenario.steps {
@@ -153,6 +156,61 @@ pub fn step(scenario: &Scenario) -> Result<(Figures, u64), (SolverError, u64)> {
         }
     }
     Ok((f, scenario.steps))
+}
+
+/// [`step`] of a `[traffic]` scenario: only the vehicles near the deck are
+/// stepped; a vehicle's force extremes are over its time in the supersystem.
+fn step_traffic(
+    scenario: &Scenario,
+    traffic: &crate::solver::active::ActiveTraffic,
+    wheels: &[std::ops::Range<usize>],
+    mut f: Figures,
+) -> Result<(Figures, u64), (SolverError, u64)> {
+    use std::ops::ControlFlow;
+    let probe = &scenario.model.probe;
+    let builder: &crate::solver::active::BuildStepper<'_> =
+        &|p, k| crate::run::active_stepper(scenario, p, k);
+    let mut diverged = None;
+    let done = crate::solver::active::step_active(
+        &scenario.model.problem,
+        traffic,
+        scenario.dt,
+        scenario.steps,
+        builder,
+        &mut |view| {
+            let snap = view.full;
+            let (w, _, a) = probe.dynamic(snap);
+            let mut ws = 0.0;
+            for &v in view.vehicles {
+                for c in wheels[v].clone() {
+                    ws += probe.static_loads[c]
+                        * (probe.influence)(snap.contact_x[c], snap.contact_y[c]);
+                }
+                for &force in &snap.contact_force[wheels[v].clone()] {
+                    f.min_force[v] = f.min_force[v].min(force);
+                    f.max_force[v] = f.max_force[v].max(force);
+                }
+            }
+            f.peaks.update(snap.time, w, ws);
+            f.max_acceleration = f.max_acceleration.max(a.abs());
+            if (view.step % 256 == 0 || view.step == scenario.steps) && !view.active.is_sane() {
+                diverged = Some(view.step);
+                return ControlFlow::Break(());
+            }
+            ControlFlow::Continue(())
+        },
+    )
+    .map_err(|e| (e.error, e.step))?;
+    match diverged {
+        Some(k) if !done => Err((
+            SolverError::Diverged {
+                step: k,
+                time: k as f64 * scenario.dt,
+            },
+            k,
+        )),
+        _ => Ok((f, scenario.steps)),
+    }
 }
 
 /// Recording path of run `id`, relative to the output directory.

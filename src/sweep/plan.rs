@@ -172,6 +172,9 @@ pub struct Sweep {
     pub random: Vec<(String, Dist)>,
     /// Whether the base config has a road roughness whose seed is drawn per run.
     pub rough: bool,
+    /// Whether the base config has a `[traffic]` whose seed is drawn per
+    /// run (not when `traffic.seed` is itself a varied key).
+    pub traffic: bool,
 }
 
 /// One run of the list.
@@ -189,6 +192,10 @@ pub struct RunSpec {
     pub values: Vec<(String, toml::Value)>,
     /// Roughness seed drawn for the run, when the config has a roughness.
     pub roughness_seed: Option<u64>,
+    /// Traffic seed drawn for the run, when the config has a `[traffic]`
+    /// whose seed is not a varied key (drawn after the roughness seed, so
+    /// the other draws are those of a config without traffic).
+    pub traffic_seed: Option<u64>,
 }
 
 impl RunSpec {
@@ -201,6 +208,9 @@ impl RunSpec {
             .collect();
         if let Some(s) = self.roughness_seed {
             out.push(format!("roughness.seed={s}"));
+        }
+        if let Some(s) = self.traffic_seed {
+            out.push(format!("traffic.seed={s}"));
         }
         if record == Record::Full {
             out.push("solver.record_every=1".into());
@@ -297,6 +307,9 @@ impl Sweep {
             run: None,
             message: e.to_string(),
         })?;
+        let traffic = base_loaded.config.traffic.is_some()
+            && !axes.iter().any(|a| a.key == "traffic.seed")
+            && !random.iter().any(|(k, _)| k == "traffic.seed");
         let rough = base_loaded.config.roughness.is_some()
             || axes.iter().any(|a| a.key.starts_with("roughness."))
             || random.iter().any(|(k, _)| k.starts_with("roughness."));
@@ -310,6 +323,7 @@ impl Sweep {
             axes,
             random,
             rough,
+            traffic,
         })
     }
 
@@ -364,6 +378,7 @@ impl Sweep {
         } else {
             None
         };
+        let traffic_seed = self.traffic.then(|| toml_seed(&mut rng));
         RunSpec {
             id,
             point,
@@ -371,6 +386,7 @@ impl Sweep {
             seed,
             values,
             roughness_seed,
+            traffic_seed,
         }
     }
 

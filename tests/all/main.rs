@@ -39,4 +39,5 @@ mod sweep;
 mod three_span;
 mod tracks;
 mod traffic;
+mod traffic_flow;
 mod uncoupled;

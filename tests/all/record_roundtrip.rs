@@ -261,7 +261,7 @@ fn check_message(topic: Topic, k: u64, data: &[u8]) {
         // Not written by this synthetic recording (uncoupled methods only).
         Topic::SolverIterations => panic!("unexpected /solver/iterations message"),
         // The synthetic recording has no 3-D scene (tests/scene.rs covers it).
-        Topic::Scene | Topic::Tf | Topic::Probes => {
+        Topic::Scene | Topic::Tf | Topic::Probes | Topic::TrafficVehicles => {
             panic!("unexpected {topic} in the synthetic recording")
         }
     }
