@@ -12,7 +12,6 @@
 //! the wall time of the whole hour.
 
 use std::time::Instant;
-use vbi::solver::Stepper;
 
 fn main() {
     let path =

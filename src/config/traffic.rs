@@ -417,6 +417,16 @@ pub(super) fn traffic(
     }))
 }
 
+/// The bridge parts a traffic is placed on: modes, 2ξω per mode [1/s], the
+/// deck, the FE matrices (for `uncoupled-full`) and the deck's x-range [m].
+pub(super) type TrafficBridge = (
+    crate::model::modal::ModalBasis,
+    Vec<f64>,
+    Box<dyn crate::model::Deck + Send + Sync>,
+    Option<crate::model::fe_matrices::FullModel>,
+    (f64, f64),
+);
+
 /// The tail of [`super::assemble::assemble`] for a `[traffic]` config: the
 /// problem holds every generated vehicle (the recording's list), the deck is
 /// shared with the active vehicles' problems, and the roughness covers what
@@ -424,13 +434,7 @@ pub(super) fn traffic(
 pub(super) fn assemble_traffic(
     cfg: &LoadedConfig,
     random: TrafficBuild,
-    bridge: (
-        crate::model::modal::ModalBasis,
-        Vec<f64>,
-        Box<dyn crate::model::Deck + Send + Sync>,
-        Option<crate::model::fe_matrices::FullModel>,
-        (f64, f64),
-    ),
+    bridge: TrafficBridge,
     (probe_x, probe_y): (f64, f64),
     influence: crate::solver::probe::InfluenceFn,
 ) -> Result<super::build::Model, ConfigError> {

@@ -347,6 +347,7 @@ fn the_embedded_descriptor_set_holds_every_schema_file() {
             "vbi/bridge.proto",
             "vbi/run.proto",
             "vbi/solver.proto",
+            "vbi/traffic.proto",
             "vbi/vehicle.proto"
         ]
     );
