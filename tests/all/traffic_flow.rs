@@ -465,3 +465,50 @@ fn vbi_run_records_the_shipped_two_lane_traffic() {
         other.vehicles.len()
     );
 }
+
+#[test]
+fn vbi_sweep_varies_the_traffic_flow_and_draws_a_seed_per_realisation() {
+    let dir = common::scratch("traffic_flow_sweep");
+    let base = common::write_config(
+        &dir,
+        "base.toml",
+        &format!(
+            "{BEAM}[solver]\ntail = 0.2\n[traffic]\nduration = 3.0\n\
+             [[traffic.lanes]]\nflow = 1800.0\nspeed = 20.0\n\
+             [[traffic.mix]]\n[traffic.mix.vehicle]\ntype = \"moving-force\"\nload = 1.0e5\n"
+        ),
+    );
+    let file = common::write_config(
+        &dir,
+        "sweep.toml",
+        &format!(
+            "base = \"{}\"\nseed = 3\nsamples = 2\n[grid]\n\"traffic.lanes.0.flow\" = [1200.0, 2400.0]\n",
+            base.display()
+        ),
+    );
+    let sweep = vbi::sweep::plan::Sweep::load(&file).expect("sweep");
+    let runs: Vec<_> = (0..sweep.len()).map(|i| sweep.run(i)).collect();
+    assert_eq!(runs.len(), 4);
+    let seeds: std::collections::BTreeSet<u64> =
+        runs.iter().filter_map(|r| r.traffic_seed).collect();
+    assert_eq!(seeds.len(), 2, "a traffic seed per realisation");
+    assert_eq!(
+        runs[0].traffic_seed, runs[2].traffic_seed,
+        "common random numbers"
+    );
+    assert!(runs[0]
+        .overrides(vbi::sweep::plan::Record::None)
+        .iter()
+        .any(|o| o.starts_with("traffic.seed=")));
+    let out = dir.join("out");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vbi"))
+        .args(["sweep", "-q", "--jobs", "1", "--output"])
+        .arg(&out)
+        .arg(&file)
+        .output()
+        .expect("run vbi sweep");
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("{err}");
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("4 runs (0 resumed), 0 failed"), "{err}");
+}
