@@ -473,7 +473,7 @@ fn vbi_sweep_varies_the_traffic_flow_and_draws_a_seed_per_realisation() {
         &dir,
         "base.toml",
         &format!(
-            "{BEAM}[solver]\ntail = 0.2\n[traffic]\nduration = 3.0\n\
+            "{BEAM}[solver]\ntail = 0.2\n[traffic]\nduration = 20.0\n\
              [[traffic.lanes]]\nflow = 1800.0\nspeed = 20.0\n\
              [[traffic.mix]]\n[traffic.mix.vehicle]\ntype = \"moving-force\"\nload = 1.0e5\n"
         ),
