@@ -40,5 +40,6 @@ mod sweep;
 mod three_span;
 mod tracks;
 mod traffic;
+mod traffic_flow;
 mod uncoupled;
 mod view;
