@@ -81,6 +81,12 @@ pub fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
+    if let Some(out) = &plot {
+        // Checked before any reading: `--plot A.mcap` would overwrite a recording.
+        let mut inputs = vec![a.clone(), b.clone()];
+        inputs.extend(tolerances.clone());
+        vbi::record::output::refuse_inputs(out, &inputs)?;
+    }
     let tolerances = match &tolerances {
         Some(path) => Tolerances::from_file(path)?,
         None => Tolerances::default(),

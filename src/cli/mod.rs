@@ -4,6 +4,7 @@ mod compare;
 mod diff;
 mod info;
 mod modes;
+mod recover;
 mod replay;
 mod run;
 mod spectrum;
@@ -35,6 +36,8 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Compare two recordings field by field (exit 0 within tolerance, 1 differ, 2 error).
     Diff(diff::DiffArgs),
+    /// Rebuild a valid recording from the complete chunks of a killed run's .partial file.
+    Recover(recover::RecoverArgs),
     /// Re-log recordings into one Rerun stream or one MCAP, under /runs/<name>, with /diff for two.
     Replay(replay::ReplayArgs),
     /// Spectrum (Welch PSD or amplitude) of recorded fields, with bridge and vehicle frequencies marked.
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Replay(args) => replay::run(args),
+        Command::Recover(args) => recover::run(args),
         Command::Spectrum(args) => spectrum::run(args),
         Command::Sweep(args) => sweep::run(args),
     }

@@ -8,7 +8,7 @@ use super::AlignArg;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use vbi::replay::relog::{replay_to_mcap, run_inputs};
+use vbi::replay::relog::{replay_to_mcap_until, run_inputs};
 use vbi::replay::DiffOptions;
 use vbi::viewer::RerunTarget;
 
@@ -53,12 +53,21 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         ..DiffOptions::default()
     };
     if let Some(out) = &mcap {
-        let summary = replay_to_mcap(&inputs, &options, out)?;
+        // SIGINT, SIGTERM and SIGHUP close a valid, INTERRUPTED output.
+        let interrupt = super::run::interrupt_on_signals();
+        let summary = replay_to_mcap_until(&inputs, &options, out, &interrupt)?;
         for (name, n) in &summary.messages {
             eprintln!("/runs/{name}: {n} messages");
         }
         for (topic, n) in &summary.diff_topics {
             eprintln!("{topic}: {n} aligned samples");
+        }
+        if let Some(time) = summary.interrupted {
+            anyhow::bail!(
+                "replay interrupted at t = {time:.6} s; the part replayed is in {} \
+                 (its /run/summary says INTERRUPTED)",
+                out.display()
+            );
         }
         eprintln!("replay written to {}", out.display());
     }

@@ -147,12 +147,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
                 .with_context(|| format!("cannot create output directory {}", dir.display()))?;
         }
     }
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // A second handler cannot be installed in one process; runs still work without it.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    }
+    refuse_inputs(&plan.output, &loaded)?;
+    let interrupt = interrupt_on_signals();
     let opts = vbi::run::RunOptions::new(&plan.output)
         .progress(plan.progress)
         .interrupt(interrupt)
@@ -207,6 +203,39 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Refuses an output that is the config, or a file the config reads (a
+/// `bridge.file` mesh), before anything is written.
+fn refuse_inputs(
+    output: &std::path::Path,
+    loaded: &vbi::config::LoadedConfig,
+) -> anyhow::Result<()> {
+    let mut inputs = vec![loaded.path.clone()];
+    if let Some(file) = loaded.config.bridge.get("file").and_then(|v| v.as_str()) {
+        let dir = loaded.path.parent().unwrap_or(std::path::Path::new(""));
+        inputs.push(dir.join(file));
+    }
+    vbi::record::output::refuse_inputs(output, &inputs)?;
+    Ok(())
+}
+
+/// A flag set by the first SIGINT (Ctrl-C), SIGTERM or SIGHUP (`timeout`,
+/// CI cancellation, `docker stop`, Slurm's time limit, a closed terminal):
+/// the command then stops at its next check and closes a valid file that
+/// says it was interrupted. A second signal ends the process at once (exit
+/// 130), leaving the `.partial` file for `vbi recover`.
+pub(super) fn interrupt_on_signals() -> Arc<AtomicBool> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    // A second handler cannot be installed in one process; commands still
+    // work without it (they are then ended by the signal's default action).
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
+    interrupt
 }
 
 /// The run's summary for scripts: what `/run/summary` records, plus where

@@ -222,6 +222,7 @@ pub fn run(args: SpectrumArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(out) = &args.plot {
         plot::Format::of(out)?;
+        vbi::record::output::refuse_inputs(out, &[&args.recording])?;
     }
     let file = args.recording.as_path();
     let recording = series::open(file)?;

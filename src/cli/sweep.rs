@@ -88,6 +88,9 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::SUCCESS);
         }
         Some(SweepCommand::Report { table, by, plot }) => {
+            if let Some(out) = &plot {
+                vbi::record::output::refuse_inputs(out, &[&table])?;
+            }
             let (report, batch) = vbi::sweep::report::report(&table, by.as_deref())?;
             print!("{}", report.text());
             if let Some(out) = plot {

@@ -14,6 +14,10 @@ pub enum RecordError {
         /// Why the operating system refused.
         source: std::io::Error,
     },
+    /// The output path cannot be used, or its finished file cannot be put
+    /// in place (see [`super::output`]).
+    #[error(transparent)]
+    Output(#[from] super::output::OutputError),
     /// Writing to the MCAP stream failed (disk full, I/O error, …).
     #[error("cannot write recording {}: {source}", path.display())]
     Write {

@@ -1,9 +1,11 @@
 //! [`McapSink`]: writes typed protobuf channels into an MCAP file.
 //!
-//! The file is written as `<path>.partial` next to `path` and renamed to
-//! `path` only by [`McapSink::finish`], so a reader never sees a half-written
-//! recording under its final name; a sink dropped without `finish` (an error
-//! or a panic in the run) deletes its partial file.
+//! The file is written through an [`OutputFile`]: as `<path>.partial` next
+//! to `path` (locked, so a second writer of the same output is refused) and
+//! renamed to `path` only by [`McapSink::finish`], so a reader never sees a
+//! half-written recording under its final name; a sink dropped without
+//! `finish` (an error or a panic in the run) deletes its partial file. A
+//! special file (`/dev/null`) is written directly.
 //!
 //! Determinism: the same calls give byte-identical files. Every timestamp is
 //! simulated time, attachments carry log/create time 0, and zstd always runs
@@ -27,7 +29,6 @@
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::ffi::OsString;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -37,6 +38,8 @@ use std::thread::JoinHandle;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 
+pub use super::output::partial_path;
+use super::output::{OutputError, OutputFile};
 use super::proto::DescriptorIndex;
 use super::topics::{Topic, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use super::RecordError;
@@ -64,23 +67,6 @@ struct ChannelSlot {
     schema: String,
 }
 
-/// Removes the `.partial` file on drop unless disarmed (after the rename).
-#[derive(Debug)]
-struct PartialFile {
-    path: PathBuf,
-    armed: bool,
-}
-
-impl Drop for PartialFile {
-    fn drop(&mut self) {
-        if self.armed {
-            // Nothing useful can be done about a failure while unwinding; the
-            // name ends in `.partial`, so a leftover is never taken for a recording.
-            let _ = std::fs::remove_file(&self.path);
-        }
-    }
-}
-
 /// An MCAP recording being written: zstd-compressed chunks, message encoding
 /// `"protobuf"`, one schema record per message type holding a binary
 /// `FileDescriptorSet` (the schema file that defines the type, with its
@@ -93,7 +79,8 @@ pub struct McapSink {
     recycled: Receiver<Vec<u8>>,
     /// The writer thread; it returns the MCAP writer, or its first error.
     worker: Option<JoinHandle<Result<McapWriter, mcap::McapError>>>,
-    partial: PartialFile,
+    /// The output (temporary file, lock, final rename); `None` once committed.
+    output: Option<OutputFile>,
     path: PathBuf,
     channels: Vec<ChannelSlot>,
     /// The vbi message types and their schema-record descriptor sets.
@@ -104,7 +91,48 @@ pub struct McapSink {
     batch: Vec<u8>,
 }
 
-type McapWriter = Writer<BufWriter<File>>;
+type McapWriter = Writer<BufWriter<SinkFile>>;
+
+/// The file under the MCAP writer. A regular (temporary) file seeks as
+/// usual; a special file written directly (`/dev/null`, a pipe) cannot, so
+/// the writer runs with seeking disabled and the position is counted here
+/// (the only "seeks" left are to where the stream already is).
+struct SinkFile {
+    file: File,
+    /// Bytes written so far, for a file that does not seek.
+    written: Option<u64>,
+}
+
+impl std::io::Write for SinkFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        if let Some(w) = &mut self.written {
+            *w += n as u64;
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl std::io::Seek for SinkFile {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        use std::io::SeekFrom;
+        let Some(at) = self.written else {
+            return self.file.seek(to);
+        };
+        match to {
+            SeekFrom::Current(0) | SeekFrom::End(0) => Ok(at),
+            SeekFrom::Start(p) if p == at => Ok(at),
+            _ => Err(std::io::Error::new(
+                std::io::ErrorKind::Unsupported,
+                "the output is written as a stream and cannot seek",
+            )),
+        }
+    }
+}
 
 /// Bytes of messages gathered before a batch goes to the writer thread.
 const BATCH_BYTES: usize = 64 * 1024;
@@ -238,40 +266,33 @@ impl std::fmt::Debug for McapSink {
     }
 }
 
-/// `<path>.partial`, in the same directory as `path`.
-pub fn partial_path(path: &Path) -> PathBuf {
-    let mut name = OsString::from(path.as_os_str());
-    name.push(".partial");
-    PathBuf::from(name)
-}
-
 impl McapSink {
     /// Starts a recording that [`finish`](Self::finish) will leave at `path`
     /// (written meanwhile as `<path>.partial`, replaced if it exists).
     ///
     /// # Errors
+    /// [`RecordError::Output`] if another process is writing `path` or it is
+    /// a dangling symbolic link;
     /// [`RecordError::Create`] if `path` is a directory or the partial file
     /// cannot be created (missing directory, no permission, …);
     /// [`RecordError::Write`] if the MCAP header cannot be written.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
-        if path.is_dir() {
-            return Err(RecordError::Create {
-                path: path.to_path_buf(),
-                source: std::io::Error::new(
-                    std::io::ErrorKind::IsADirectory,
-                    "the path is a directory",
-                ),
-            });
-        }
-        let partial_path = partial_path(path);
-        let file = File::create(&partial_path).map_err(|source| RecordError::Create {
+        let create_error = |source| RecordError::Create {
             path: path.to_path_buf(),
             source,
+        };
+        let output = OutputFile::create(path).map_err(|e| match e {
+            OutputError::Io { source, .. } => create_error(source),
+            OutputError::IsDirectory { .. } => create_error(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "the path is a directory",
+            )),
+            other => RecordError::Output(other),
         })?;
-        // From here on, the guard deletes the partial file on every error path.
-        let partial = PartialFile {
-            path: partial_path,
-            armed: true,
+        // From here on, dropping `output` deletes the partial file on every error path.
+        let file = SinkFile {
+            file: output.try_clone()?,
+            written: output.is_direct().then_some(0),
         };
         let descriptors =
             DescriptorIndex::vbi().map_err(|source| RecordError::Descriptor { source })?;
@@ -287,6 +308,7 @@ impl McapSink {
             // 0.115 s with one worker, 0.265 s on the writer with none).
             .compression_level(1)
             .compression_threads(1)
+            .disable_seeking(output.is_direct())
             .library(format!(
                 "vbi/{} mcap-rust/{}",
                 env!("CARGO_PKG_VERSION"),
@@ -295,7 +317,7 @@ impl McapSink {
         let writer = options
             .create(BufWriter::new(file))
             .map_err(|source| RecordError::Write {
-                path: partial.path.clone(),
+                path: output.written_path().to_path_buf(),
                 source,
             })?;
         let (jobs, queue) = mpsc::sync_channel(BATCHES_IN_FLIGHT);
@@ -303,15 +325,12 @@ impl McapSink {
         let worker = std::thread::Builder::new()
             .name("vbi-mcap-writer".into())
             .spawn(move || write_jobs(writer, queue, recycle))
-            .map_err(|source| RecordError::Create {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            .map_err(create_error)?;
         Ok(Self {
             jobs: Some(jobs),
             recycled,
             worker: Some(worker),
-            partial,
+            output: Some(output),
             path: path.to_path_buf(),
             channels: Vec::new(),
             descriptors,
@@ -563,20 +582,25 @@ impl McapSink {
             path: path.clone(),
             source,
         };
+        // Flushed here; `commit` syncs the file (the same one) and renames it.
         let file = writer
             .into_inner()
             .into_inner()
             .map_err(|e| finish_error(e.into_error()))?;
-        file.sync_all().map_err(finish_error)?;
         drop(file);
-        std::fs::rename(&self.partial.path, &path).map_err(finish_error)?;
-        self.partial.armed = false;
-        Ok(())
+        match self.output.take() {
+            Some(output) => Ok(output.commit()?),
+            None => Ok(()),
+        }
     }
 
     fn write_error(&self, source: mcap::McapError) -> RecordError {
         RecordError::Write {
-            path: self.partial.path.clone(),
+            path: self
+                .output
+                .as_ref()
+                .map_or(self.path.as_path(), |o| o.written_path())
+                .to_path_buf(),
             source,
         }
     }

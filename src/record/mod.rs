@@ -8,6 +8,10 @@
 //! - [`sink`]: the [`Sink`] trait a run's loop feeds, and the fan-out [`Sinks`].
 //! - [`recorder`]: [`McapRecorder`], the MCAP sink of a run.
 //! - [`mcap_sink`]: [`McapSink`], the writer (`.partial` then rename).
+//! - [`output`]: safe output paths (lock, temporary name, special files,
+//!   outputs that are inputs refused), for every file vbi writes.
+//! - [`recover`](mod@recover): [`recover()`], a valid MCAP rebuilt from the
+//!   complete chunks of a file whose writer was killed.
 //! - [`inspect`](mod@inspect): [`inspect()`] → [`RecordingInfo`], what a recording holds.
 //!
 //! Timestamps are simulated time in ns from t = 0; nothing reads a clock, so
@@ -19,9 +23,11 @@
 mod error;
 pub mod inspect;
 pub mod mcap_sink;
+pub mod output;
 pub mod proto;
 pub mod quantities;
 pub mod recorder;
+pub mod recover;
 mod scan;
 pub mod sink;
 mod table;
@@ -31,6 +37,7 @@ pub use error::RecordError;
 pub use inspect::{inspect, RecordingInfo};
 pub use mcap_sink::{ChannelId, McapSink};
 pub use recorder::{McapRecorder, SceneInfo};
+pub use recover::{recover, Recovery};
 pub(crate) use scan::chunk_content;
 pub use sink::{SceneFrame, Sink, SinkError, Sinks, StepRecord};
 pub use topics::{Topic, VIEWER_TOPICS};

@@ -21,6 +21,7 @@ use crate::record::{McapSink, Topic};
 use prost::Message;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One recording to replay and the name its topics go under.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -160,6 +161,10 @@ pub struct ReplaySummary {
     pub messages: BTreeMap<String, u64>,
     /// `/diff/…` topics written, and their rows.
     pub diff_topics: BTreeMap<String, usize>,
+    /// Set when the replay was interrupted: the latest log time written [s].
+    /// The file is then valid, holds the messages written so far and ends
+    /// with a `/run/summary` of status `INTERRUPTED`.
+    pub interrupted: Option<f64>,
 }
 
 /// Topic of a run's channel in the replay, e.g. `/runs/a/bridge/midspan`.
@@ -274,6 +279,22 @@ pub fn replay_to_mcap(
     options: &DiffOptions,
     out: &Path,
 ) -> Result<ReplaySummary, ReplayError> {
+    replay_to_mcap_until(inputs, options, out, &AtomicBool::new(false))
+}
+
+/// [`replay_to_mcap`], stopped early when `interrupt` is set (checked
+/// before every message): the output is then closed as a valid MCAP with the
+/// messages written so far and a `/run/summary` of status `INTERRUPTED`, and
+/// [`ReplaySummary::interrupted`] is set.
+///
+/// # Errors
+/// As [`replay_to_mcap`].
+pub fn replay_to_mcap_until(
+    inputs: &[RunInput],
+    options: &DiffOptions,
+    out: &Path,
+    interrupt: &AtomicBool,
+) -> Result<ReplaySummary, ReplayError> {
     if options.align == Alignment::Position {
         return Err(ReplayError::Inputs {
             reason: "--align position cannot be replayed into an MCAP (its log times are \
@@ -281,11 +302,10 @@ pub fn replay_to_mcap(
                 .into(),
         });
     }
-    if inputs.iter().any(|i| same_file(&i.path, out)) {
-        return Err(ReplayError::Inputs {
-            reason: format!("the output {} is one of the inputs", out.display()),
-        });
-    }
+    let paths: Vec<&Path> = inputs.iter().map(|i| i.path.as_path()).collect();
+    crate::record::output::refuse_inputs(out, &paths).map_err(|e| ReplayError::Inputs {
+        reason: e.to_string(),
+    })?;
     let out_err = |e: crate::record::RecordError| ReplayError::Output {
         path: out.to_path_buf(),
         reason: e.to_string(),
@@ -301,6 +321,7 @@ pub fn replay_to_mcap(
         .collect::<Result<_, _>>()?;
     let mut sink = McapSink::create(out).map_err(out_err)?;
     let mut summary = ReplaySummary::default();
+    let mut last_ns = 0;
     for (input, rec) in inputs.iter().zip(&recordings) {
         let mut routes = BTreeMap::new();
         for ch in rec.channels().values() {
@@ -327,12 +348,38 @@ pub fn replay_to_mcap(
         let mut stream = rec.messages(None)?;
         let mut count = 0;
         while let Some(m) = stream.next_message()? {
+            if interrupt.load(Ordering::Relaxed) {
+                break;
+            }
             if let Some(id) = routes.get(&m.channel) {
                 sink.write_raw(*id, m.log_time, m.data).map_err(out_err)?;
+                last_ns = last_ns.max(m.log_time);
                 count += 1;
             }
         }
         summary.messages.insert(input.name.clone(), count);
+        if interrupt.load(Ordering::Relaxed) {
+            break;
+        }
+    }
+    if interrupt.load(Ordering::Relaxed) {
+        let ch = sink.add_topic(Topic::RunSummary).map_err(out_err)?;
+        let written: u64 = summary.messages.values().sum();
+        let time = last_ns as f64 / crate::record::topics::NS_PER_S;
+        let message = crate::record::proto::RunSummary {
+            method: "replay".to_owned(),
+            status: crate::record::proto::Status::Interrupted as i32,
+            failure_reason: format!(
+                "replay interrupted by a signal (Ctrl-C, SIGTERM or SIGHUP) after {written} \
+                 messages; no /diff topics written"
+            ),
+            simulated_time: time,
+            ..Default::default()
+        };
+        sink.write(ch, last_ns, &message).map_err(out_err)?;
+        sink.finish().map_err(out_err)?;
+        summary.interrupted = Some(time);
+        return Ok(summary);
     }
     if let Some(d) = &diffs {
         let mut buf = Vec::new();
@@ -360,13 +407,6 @@ pub fn replay_to_mcap(
     }
     sink.finish().map_err(out_err)?;
     Ok(summary)
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
 }
 
 #[cfg(test)]

@@ -69,7 +69,8 @@ pub enum RunError {
     /// still complete.
     #[error(transparent)]
     Stream(Box<dyn std::error::Error + Send + Sync>),
-    /// Interrupted from outside (Ctrl-C); the recording is valid and says so.
+    /// Interrupted from outside (Ctrl-C, SIGTERM, SIGHUP); the recording is
+    /// valid and says so.
     #[error("interrupted at t = {time:.6} s; the partial run is recorded in {}", path.display())]
     Interrupted {
         /// Simulated time reached [s].
@@ -403,7 +404,7 @@ fn finish(
         End::Completed => (Status::Completed, String::new()),
         End::Interrupted { .. } => (
             Status::Interrupted,
-            "interrupted by the user (Ctrl-C)".to_owned(),
+            "interrupted by a signal (Ctrl-C, SIGTERM or SIGHUP)".to_owned(),
         ),
         End::Failed(e) => (Status::Failed, e.to_string()),
     };
