@@ -221,8 +221,8 @@ pub fn run(args: SpectrumArgs) -> anyhow::Result<ExitCode> {
         bail!("--pad {}: the zero-padding factor must be 1 … 64", args.pad);
     }
     if let Some(out) = &args.plot {
-        plot::Format::of(out)?;
         vbi::record::output::refuse_inputs(out, &[&args.recording])?;
+        plot::Format::of(out)?;
     }
     let file = args.recording.as_path();
     let recording = series::open(file)?;

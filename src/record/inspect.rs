@@ -14,11 +14,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use mcap::{Summary, MAGIC};
+use mcap::MAGIC;
 use serde::Serialize;
 
 use super::proto::RunSummary;
-use super::scan::{from_summary, linear_scan, RunSummaryData};
+use super::scan::{from_summary, linear_scan, RunSummaryData, Source};
+use std::io::{Read as _, Seek as _};
 pub use super::scan::{AttachmentInfo, TopicInfo};
 use super::topics::{Topic, NS_PER_S};
 use super::RecordError;
@@ -93,26 +94,46 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo, RecordError> {
         path: path.to_path_buf(),
         reason,
     };
-    let buf = std::fs::read(path).map_err(|e| read_error(format!("cannot open the file: {e}")))?;
-    if !buf.starts_with(MAGIC) {
+    let file =
+        std::fs::File::open(path).map_err(|e| read_error(format!("cannot open the file: {e}")))?;
+    let meta = file
+        .metadata()
+        .map_err(|e| read_error(format!("cannot read the file: {e}")))?;
+    if !meta.is_file() {
+        // A device or a pipe may never end (`/dev/zero`): refused unread.
+        return Err(read_error(
+            "not a regular file (a device, pipe or directory): give a recording file".to_owned(),
+        ));
+    }
+    let len = meta.len();
+    let mut src = Source::new(file, len);
+    let mut ends = [[0u8; 8]; 2];
+    let read_ends = |src: &mut Source, ends: &mut [[u8; 8]; 2]| -> std::io::Result<()> {
+        src.file_mut().read_exact(&mut ends[0])?;
+        src.file_mut().seek(std::io::SeekFrom::End(-8))?;
+        src.file_mut().read_exact(&mut ends[1])
+    };
+    let ends_read = len >= 8 && read_ends(&mut src, &mut ends).is_ok();
+    if !ends_read || ends[0] != *MAGIC {
         return Err(read_error(
             "not an MCAP file (it does not start with the MCAP magic bytes)".to_owned(),
         ));
     }
-    if !buf.ends_with(MAGIC) || buf.len() < 2 * MAGIC.len() {
+    if ends[1] != *MAGIC || len < 2 * MAGIC.len() as u64 {
         return Err(read_error(format!(
-            "truncated MCAP file ({} bytes, no end magic): the writer did not finish",
-            buf.len()
+            "truncated MCAP file ({len} bytes, no end magic): the writer did not finish; \
+             `vbi recover {}` rebuilds a valid recording from its complete chunks",
+            path.display()
         )));
     }
-    let summary = match Summary::read(&buf) {
+    let summary = match src.summary() {
         Ok(Some(summary)) if summary.stats.is_some() => Some(summary),
         // No summary, or a damaged one: the linear scan checks every record.
         Ok(_) | Err(_) => None,
     };
     let contents = match &summary {
-        Some(summary) => from_summary(&buf, summary),
-        None => linear_scan(&buf),
+        Some(summary) => from_summary(&mut src, summary).map_err(|e| e.to_string()),
+        None => linear_scan(&mut src),
     }
     .map_err(|e| read_error(format!("corrupt MCAP file: {e}")))?;
     let run_summary = match contents.run_summary {

@@ -28,7 +28,7 @@ use mcap::MAGIC;
 
 use super::output::refuse_inputs;
 use super::proto::{MidspanDeflection, RunSummary, Status};
-use super::scan::chunk_content;
+use super::scan::{chunk_content, next_record};
 use super::topics::{Topic, NS_PER_S, RUN_METADATA};
 use super::{ChannelId, McapSink, RecordError};
 use crate::solver::probe::PeakTracker;
@@ -163,50 +163,6 @@ impl From<RecordError> for Damage {
     fn from(e: RecordError) -> Self {
         Damage::Output(e)
     }
-}
-
-/// The next record at byte `at` (opcode and body), `None` at a clean end of
-/// file, or why it cannot be read whole.
-fn next_record(
-    reader: &mut impl Read,
-    at: u64,
-    total: u64,
-) -> Result<Option<(u8, Vec<u8>)>, String> {
-    let mut head = [0u8; 9];
-    let mut got = 0;
-    while got < head.len() {
-        match reader.read(&mut head[got..]) {
-            Ok(0) => break,
-            Ok(n) => got += n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(format!("cannot read byte {at}: {e}")),
-        }
-    }
-    if got == 0 {
-        return Ok(None);
-    }
-    if got < head.len() {
-        return Err(format!("record cut short at byte {at}"));
-    }
-    let mut len = [0u8; 8];
-    len.copy_from_slice(&head[1..]);
-    let len = u64::from_le_bytes(len);
-    // Checked against the file's size before anything is allocated.
-    if len > total.saturating_sub(at + 9) {
-        return Err(format!(
-            "record cut short at byte {at} (it says {len} bytes, {} are left)",
-            total.saturating_sub(at + 9)
-        ));
-    }
-    let mut body = Vec::new();
-    reader
-        .take(len)
-        .read_to_end(&mut body)
-        .map_err(|e| format!("cannot read byte {at}: {e}"))?;
-    if (body.len() as u64) < len {
-        return Err(format!("record cut short at byte {at}"));
-    }
-    Ok(Some((head[0], body)))
 }
 
 impl Rebuild {

@@ -1,16 +1,21 @@
-//! Reading an MCAP file for [`inspect`](super::inspect()), robust against
-//! damaged input: every offset and length taken from the file is checked
-//! before use, chunks are decompressed into buffers that grow with the real
-//! output, and chunk CRCs are verified, so a bad file is an error, never a
-//! panic or an abort on a huge allocation.
+//! Reading an MCAP file for [`inspect`](super::inspect()), streamed from
+//! disk (one record in memory at a time; the summary path reads only the
+//! summary section, the metadata records and the chunks holding
+//! `/run/summary`) and robust against damaged input: every offset and length
+//! taken from the file is checked against the file's size before use, chunks
+//! are decompressed into buffers that grow with the real output, and chunk
+//! CRCs are verified, so a bad file is an error, never a panic or an abort
+//! on a huge allocation.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::io::Read as _;
+use std::fs::File;
+use std::io::{BufReader, Read, Seek, SeekFrom};
 
-use mcap::read::{LinearReader, Options};
+use mcap::read::LinearReader;
 use mcap::records::{op, Record};
-use mcap::{McapError, Summary};
+use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+use mcap::{McapError, Summary, MAGIC};
 
 use super::topics::Topic;
 use serde::Serialize;
@@ -67,19 +72,128 @@ pub(super) struct Contents {
     pub run_summary: RunSummaryData,
 }
 
-/// The MCAP header record, the first record after the magic.
-fn read_header(buf: &[u8]) -> Result<Option<mcap::records::Header>, McapError> {
-    match LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())?.next() {
-        Some(Ok(Record::Header(header))) => Ok(Some(header)),
-        Some(Err(e)) => Err(e),
-        _ => Ok(None),
+/// A recording file opened for reading at offsets checked against its size.
+pub(super) struct Source {
+    file: File,
+    /// File size [bytes].
+    pub len: u64,
+}
+
+impl Source {
+    /// Wraps an open regular file of `len` bytes.
+    pub fn new(file: File, len: u64) -> Self {
+        Self { file, len }
     }
+
+    /// `length` bytes at `offset`, or [`McapError::BadIndex`] if that is not
+    /// inside the file (checked before anything is allocated).
+    fn read_at(&mut self, offset: u64, length: u64) -> Result<Vec<u8>, McapError> {
+        let end = offset.checked_add(length).ok_or(McapError::BadIndex)?;
+        if end > self.len {
+            return Err(McapError::BadIndex);
+        }
+        self.file.seek(SeekFrom::Start(offset))?;
+        let mut out = Vec::new();
+        (&mut self.file).take(length).read_to_end(&mut out)?;
+        if out.len() as u64 != length {
+            return Err(McapError::UnexpectedEof);
+        }
+        Ok(out)
+    }
+
+    /// The open file (for the magic checks).
+    pub fn file_mut(&mut self) -> &mut File {
+        &mut self.file
+    }
+
+    /// The summary section, read through mcap's sans-I/O summary reader
+    /// (`None` if the file has none); requests beyond the file are refused.
+    pub fn summary(&mut self) -> Result<Option<Summary>, McapError> {
+        let mut reader = SummaryReader::new_with_options(
+            SummaryReaderOptions::default().with_file_size(self.len),
+        );
+        while let Some(event) = reader.next_event() {
+            match event? {
+                SummaryReadEvent::ReadRequest(n) => {
+                    if n as u64 > self.len {
+                        return Err(McapError::BadIndex);
+                    }
+                    let read = self.file.read(reader.insert(n))?;
+                    reader.notify_read(read);
+                }
+                SummaryReadEvent::SeekRequest(to) => {
+                    let pos = self.file.seek(to)?;
+                    reader.notify_seeked(pos);
+                }
+            }
+        }
+        Ok(reader.finish())
+    }
+
+    /// The MCAP header record, the first record after the magic.
+    fn header(&mut self) -> Result<Option<mcap::records::Header>, McapError> {
+        self.file.seek(SeekFrom::Start(MAGIC.len() as u64))?;
+        let mut reader = BufReader::new(&mut self.file);
+        match next_record(&mut reader, MAGIC.len() as u64, self.len) {
+            Ok(Some((op::HEADER, body))) => match mcap::parse_record(op::HEADER, &body)? {
+                Record::Header(header) => Ok(Some(header)),
+                _ => Ok(None),
+            },
+            Ok(_) => Ok(None),
+            Err(reason) => Err(McapError::Io(std::io::Error::other(reason))),
+        }
+    }
+}
+
+/// The next record at byte `at` of a stream (opcode and body), `None` at a
+/// clean end of file, or why it cannot be read whole. The body's length is
+/// checked against the bytes left in the file (`total`) before anything is
+/// allocated.
+pub(super) fn next_record(
+    reader: &mut impl Read,
+    at: u64,
+    total: u64,
+) -> Result<Option<(u8, Vec<u8>)>, String> {
+    let mut head = [0u8; 9];
+    let mut got = 0;
+    while got < head.len() {
+        match reader.read(&mut head[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(format!("cannot read byte {at}: {e}")),
+        }
+    }
+    if got == 0 {
+        return Ok(None);
+    }
+    if got < head.len() {
+        return Err(format!("record cut short at byte {at}"));
+    }
+    let mut len = [0u8; 8];
+    len.copy_from_slice(&head[1..]);
+    let len = u64::from_le_bytes(len);
+    let left = total.saturating_sub(at.saturating_add(9));
+    if len > left {
+        return Err(format!(
+            "record cut short at byte {at} (it says {len} bytes, {left} are left)"
+        ));
+    }
+    let mut body = Vec::new();
+    reader
+        .take(len)
+        .read_to_end(&mut body)
+        .map_err(|e| format!("cannot read byte {at}: {e}"))?;
+    if (body.len() as u64) < len {
+        return Err(format!("record cut short at byte {at}"));
+    }
+    Ok(Some((head[0], body)))
 }
 
 /// Figures from the summary section; only the `/run/summary` message is read
 /// from the data section, through the chunk indexes.
-pub(super) fn from_summary(buf: &[u8], summary: &Summary) -> Result<Contents, McapError> {
-    let header = read_header(buf)?;
+pub(super) fn from_summary(src: &mut Source, summary: &Summary) -> Result<Contents, McapError> {
+    let header = src.header()?;
     let stats = summary.stats.clone().unwrap_or_default();
     let mut topics: Vec<(u16, TopicInfo)> = summary
         .channels
@@ -104,7 +218,8 @@ pub(super) fn from_summary(buf: &[u8], summary: &Summary) -> Result<Contents, Mc
 
     let mut metadata = BTreeMap::new();
     for index in &summary.metadata_indexes {
-        match single_record(indexed_slice(buf, index.offset, index.length)?)? {
+        let record = src.read_at(index.offset, index.length)?;
+        match single_record(&record)? {
             Record::Metadata(record) => {
                 metadata.insert(record.name, record.metadata);
             }
@@ -129,10 +244,14 @@ pub(super) fn from_summary(buf: &[u8], summary: &Summary) -> Result<Contents, Mc
             RunSummaryData::WrongSchema(t.schema_name.clone())
         }
         Some((_, t)) if t.message_count == 0 => RunSummaryData::Absent,
-        Some(&(id, _)) => match last_message_in_chunks(buf, summary, id)? {
+        Some(&(id, _)) => match last_message_in_chunks(src, summary, id)? {
             Some(data) => RunSummaryData::Message(data),
             // Counted but not in any chunk (an unchunked file): scan for it.
-            None => linear_scan(buf)?.run_summary,
+            None => {
+                linear_scan(src)
+                    .map_err(|e| McapError::Io(std::io::Error::other(e)))?
+                    .run_summary
+            }
         },
     };
     Ok(Contents {
@@ -149,7 +268,7 @@ pub(super) fn from_summary(buf: &[u8], summary: &Summary) -> Result<Contents, Mc
 /// Data of the latest (by log time, then file order) message on `channel`,
 /// read only from the chunks whose index says they hold that channel.
 fn last_message_in_chunks(
-    buf: &[u8],
+    src: &mut Source,
     summary: &Summary,
     channel: u16,
 ) -> Result<Option<Vec<u8>>, McapError> {
@@ -158,7 +277,7 @@ fn last_message_in_chunks(
         if !index.message_index_offsets.contains_key(&channel) {
             continue;
         }
-        let record = indexed_slice(buf, index.chunk_start_offset, index.chunk_length)?;
+        let record = src.read_at(index.chunk_start_offset, index.chunk_length)?;
         // Skip the opcode (1 byte) and record length (8 bytes).
         let body = record.get(9..).ok_or(McapError::BadIndex)?;
         let Record::Chunk { header, data } = mcap::parse_record(op::CHUNK, body)? else {
@@ -178,20 +297,30 @@ fn last_message_in_chunks(
     Ok(last.map(|(_, data)| data))
 }
 
-/// Figures from reading every record (chunks decompressed), checking the
+/// Figures from reading every record (chunks decompressed), streamed, checking the
 /// file's structure as it goes.
-pub(super) fn linear_scan(buf: &[u8]) -> Result<Contents, McapError> {
+pub(super) fn linear_scan(src: &mut Source) -> Result<Contents, String> {
     let mut scan = Scan::default();
-    for record in LinearReader::new(buf)? {
-        match record? {
+    let start = MAGIC.len() as u64;
+    src.file
+        .seek(SeekFrom::Start(start))
+        .map_err(|e| e.to_string())?;
+    let total = src.len;
+    let mut reader = BufReader::with_capacity(1 << 20, &mut src.file);
+    let mut at = start;
+    let bad = |at: u64| move |e: McapError| format!("record at byte {at}: {e}");
+    while let Some((opcode, body)) = next_record(&mut reader, at, total)? {
+        match mcap::parse_record(opcode, &body).map_err(bad(at))? {
             Record::Chunk { header, data } => {
-                let content = chunk_content(&header, &data)?;
+                let content = chunk_content(&header, &data).map_err(bad(at))?;
                 for inner in LinearReader::sans_magic(&content) {
-                    scan.record(inner?)?;
+                    scan.record(inner.map_err(bad(at))?).map_err(bad(at))?;
                 }
             }
-            other => scan.record(other)?,
+            Record::Footer(_) => break,
+            other => scan.record(other).map_err(bad(at))?,
         }
+        at += 9 + body.len() as u64;
     }
     Ok(scan.finish())
 }
@@ -303,6 +432,13 @@ pub(crate) fn chunk_content<'a>(
                 .read_to_end(&mut out)?;
             Cow::Owned(out)
         }
+        "lz4" => {
+            let mut out = Vec::new();
+            lz4::Decoder::new(data)?
+                .take(header.uncompressed_size.saturating_add(1))
+                .read_to_end(&mut out)?;
+            Cow::Owned(out)
+        }
         other => return Err(McapError::UnsupportedCompression(other.to_owned())),
     };
     if content.len() as u64 != header.uncompressed_size {
@@ -322,15 +458,6 @@ pub(crate) fn chunk_content<'a>(
         }
     }
     Ok(content)
-}
-
-/// `buf[offset .. offset + length]`, or [`McapError::BadIndex`] if that is
-/// not inside the file (checked arithmetic: indexes may be damaged).
-fn indexed_slice(buf: &[u8], offset: u64, length: u64) -> Result<&[u8], McapError> {
-    let start = usize::try_from(offset).map_err(|_| McapError::BadIndex)?;
-    let length = usize::try_from(length).map_err(|_| McapError::BadIndex)?;
-    let end = start.checked_add(length).ok_or(McapError::BadIndex)?;
-    buf.get(start..end).ok_or(McapError::BadIndex)
 }
 
 /// The one record in `slice` (an indexed record, opcode and length included).

@@ -30,6 +30,7 @@ mod probes;
 mod record_roundtrip;
 mod replay;
 mod roughness_psd;
+mod safety;
 mod scene;
 mod sparse_modes;
 mod spectrum;
