@@ -19,10 +19,10 @@ use serde::Serialize;
 
 use super::proto::RunSummary;
 use super::scan::{from_summary, linear_scan, RunSummaryData, Source};
-use std::io::{Read as _, Seek as _};
 pub use super::scan::{AttachmentInfo, TopicInfo};
 use super::topics::{Topic, NS_PER_S};
 use super::RecordError;
+use std::io::{Read as _, Seek as _};
 
 /// Where [`inspect`] took its figures from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

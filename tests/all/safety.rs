@@ -70,8 +70,9 @@ fn status(info: &serde_json::Value) -> String {
 
 /// The official Python reader on `files`: for each, the messages read with
 /// the summary (seeking) and without (non-seeking, up to the first error),
-/// and whether `prefix_of` (if given) starts with the non-seeking messages
-/// of every file except itself, ignoring the file's trailing /run/summary.
+/// whether the messages of each file (its /run/summary left out) are a
+/// prefix of the reference's, and how many reference messages lie at or
+/// before the file's last log time.
 const PY_READER: &str = r#"
 import json, sys
 from mcap.reader import make_reader, NonSeekingReader
@@ -96,7 +97,9 @@ for path in sys.argv[2:]:
     seek = messages(path, True)
     linear = messages(path, False)
     body = [m for m in (seek or []) if m[0] != "/run/summary"]
+    last = max((m[1] for m in body), default=-1)
     report.append({
+        "upto_last_time": sum(1 for m in full if m[1] <= last),
         "path": path,
         "seeking": None if seek is None else len(seek),
         "non_seeking": len(linear),
@@ -135,7 +138,10 @@ fn concurrent_runs_to_one_output_leave_one_valid_file() {
         .into_iter()
         .map(|c| c.wait_with_output().unwrap())
         .collect();
-    let won = outputs.iter().filter(|o| o.status.code() == Some(0)).count();
+    let won = outputs
+        .iter()
+        .filter(|o| o.status.code() == Some(0))
+        .count();
     let lost: Vec<_> = outputs
         .iter()
         .filter(|o| o.status.code() != Some(0))
@@ -184,7 +190,10 @@ fn sigterm_and_sighup_during_run_close_a_valid_interrupted_file() {
         assert!(!dir.join(format!("{out}.partial")).exists());
         let py = python_report(&dir, &path, &[path.clone()]);
         assert_eq!(py["files"][0]["non_seeking"], py["reference"], "{py}");
-        println!("SIG{sig}: INTERRUPTED at t = {t} s, {} messages", py["reference"]);
+        println!(
+            "SIG{sig}: INTERRUPTED at t = {t} s, {} messages",
+            py["reference"]
+        );
     }
 }
 
@@ -240,6 +249,7 @@ fn recover_rebuilds_an_exact_prefix_of_killed_runs() {
     // complete file's size (a fixed, spread set).
     let mut recovered = Vec::new();
     let mut partial_sizes = Vec::new();
+    let mut used = Vec::new();
     for (k, fraction) in [0.07, 0.29, 0.52, 0.83].iter().enumerate() {
         let out = format!("killed{k}.mcap");
         let mut args = vec!["run", "c.toml", "-o", &out];
@@ -267,6 +277,7 @@ fn recover_rebuilds_an_exact_prefix_of_killed_runs() {
         assert_eq!(status(&info), "RECOVERED");
         let report: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let last = report["last_time_s"].as_f64().unwrap();
+        used.push(report["bytes_used"].as_u64().unwrap());
         let t = info["run_summary"]["simulated_time"].as_f64().unwrap();
         assert_eq!(t, last, "the summary's time is the last recovered");
         recovered.push((partial, rec));
@@ -283,15 +294,17 @@ fn recover_rebuilds_an_exact_prefix_of_killed_runs() {
         // what the official reader gets from the killed file without a summary.
         let got = rec["seeking"].as_u64().unwrap() - 1;
         let official = partial["non_seeking"].as_u64().unwrap();
+        let upto = rec["upto_last_time"].as_u64().unwrap();
         println!(
-            "kill at {} bytes: recovered {got} messages, official non-seeking reader {official}, \
-             complete run {}",
-            partial_sizes[k], py["reference"]
+            "kill at {} bytes: recovered {got} messages ({} bytes used), the complete run has \
+             {upto} up to that time (of {}); official non-seeking reader on the killed file: {official}",
+            partial_sizes[k], used[k], py["reference"]
         );
         assert!(
-            got as f64 >= 0.99 * official as f64,
-            "{got} of {official} messages"
+            got >= official,
+            "{got} recovered, {official} by the official reader"
         );
+        assert!(got as f64 >= 0.99 * upto as f64, "{got} of {upto} messages");
         assert!(got > 0 || partial_sizes[k] < 1_000_000);
     }
 }
@@ -309,7 +322,9 @@ fn recover_takes_every_prefix_of_a_cut_file() {
     let mut x: u64 = 12345;
     let mut cuts: Vec<usize> = (0..12)
         .map(|_| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (x >> 33) as usize % bytes.len()
         })
         .collect();
@@ -324,7 +339,10 @@ fn recover_takes_every_prefix_of_a_cut_file() {
         assert_eq!(o.status.code(), Some(0), "cut at {cut}: {}", stderr(&o));
         let report: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let got = report["messages"].as_u64().unwrap();
-        assert!(got >= previous, "a longer prefix recovers no fewer messages");
+        assert!(
+            got >= previous,
+            "a longer prefix recovers no fewer messages"
+        );
         previous = got;
         let out = dir.join(format!("cut{k}.recovered.mcap"));
         assert_eq!(report["output"], out.to_str().unwrap());
@@ -356,16 +374,26 @@ fn outputs_that_are_inputs_are_refused() {
     let text = std::fs::read(&cfg).unwrap();
     let refused = |o: &std::process::Output, what: &str| {
         assert_eq!(o.status.code(), Some(2), "{what}: {}", stderr(o));
-        assert!(stderr(o).contains("writing it would destroy the input"), "{what}: {}", stderr(o));
+        assert!(
+            stderr(o).contains("writing it would destroy the input"),
+            "{what}: {}",
+            stderr(o)
+        );
     };
-    refused(&vbi(&["run", "c.toml", "-o", "c.toml", "-q"], &dir), "-o CONFIG");
+    refused(
+        &vbi(&["run", "c.toml", "-o", "c.toml", "-q"], &dir),
+        "-o CONFIG",
+    );
     std::fs::hard_link(&cfg, dir.join("link.mcap")).unwrap();
     refused(
         &vbi(&["run", "c.toml", "-o", "link.mcap", "-q"], &dir),
         "-o a hard link of the config",
     );
     refused(
-        &vbi(&["run", "c.toml", "-o", "./../safety_inputs/c.toml", "-q"], &dir),
+        &vbi(
+            &["run", "c.toml", "-o", "./../safety_inputs/c.toml", "-q"],
+            &dir,
+        ),
         "-o another spelling",
     );
     assert_eq!(std::fs::read(&cfg).unwrap(), text, "the config is intact");
@@ -373,17 +401,37 @@ fn outputs_that_are_inputs_are_refused() {
     let o = vbi(&["run", "c.toml", "-o", "a.mcap", "-q"], &dir);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let a = std::fs::read(dir.join("a.mcap")).unwrap();
-    refused(&vbi(&["diff", "a.mcap", "a.mcap", "--plot", "a.mcap"], &dir), "--plot A");
-    refused(&vbi(&["replay", "a.mcap", "--mcap", "a.mcap"], &dir), "replay --mcap A");
-    refused(&vbi(&["recover", "a.mcap", "-o", "a.mcap"], &dir), "recover -o IN");
+    refused(
+        &vbi(&["diff", "a.mcap", "a.mcap", "--plot", "a.mcap"], &dir),
+        "--plot A",
+    );
+    refused(
+        &vbi(&["replay", "a.mcap", "--mcap", "a.mcap"], &dir),
+        "replay --mcap A",
+    );
+    refused(
+        &vbi(&["recover", "a.mcap", "-o", "a.mcap"], &dir),
+        "recover -o IN",
+    );
     refused(
         &vbi(
-            &["spectrum", "a.mcap", "--field", "displacement", "--plot", "a.mcap"],
+            &[
+                "spectrum",
+                "a.mcap",
+                "--field",
+                "displacement",
+                "--plot",
+                "a.mcap",
+            ],
             &dir,
         ),
         "spectrum --plot A",
     );
-    assert_eq!(std::fs::read(dir.join("a.mcap")).unwrap(), a, "the recording is intact");
+    assert_eq!(
+        std::fs::read(dir.join("a.mcap")).unwrap(),
+        a,
+        "the recording is intact"
+    );
 }
 
 #[test]
