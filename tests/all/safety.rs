@@ -159,7 +159,7 @@ fn concurrent_runs_to_one_output_leave_one_valid_file() {
     let out = dir.join("same.mcap");
     assert_eq!(status(&info_json(&out, &dir)), "COMPLETED");
     assert!(!dir.join("same.mcap.partial").exists());
-    let py = python_report(&dir, &out, &[out.clone()]);
+    let py = python_report(&dir, &out, std::slice::from_ref(&out));
     let f = &py["files"][0];
     assert_eq!(f["seeking"], py["reference"]);
     assert_eq!(f["non_seeking"], py["reference"], "{py}");
@@ -188,7 +188,7 @@ fn sigterm_and_sighup_during_run_close_a_valid_interrupted_file() {
         let t = info["run_summary"]["simulated_time"].as_f64().unwrap();
         assert!(t > 0.0 && t < 2.0, "stopped part-way: t = {t}");
         assert!(!dir.join(format!("{out}.partial")).exists());
-        let py = python_report(&dir, &path, &[path.clone()]);
+        let py = python_report(&dir, &path, std::slice::from_ref(&path));
         assert_eq!(py["files"][0]["non_seeking"], py["reference"], "{py}");
         println!(
             "SIG{sig}: INTERRUPTED at t = {t} s, {} messages",
@@ -229,7 +229,7 @@ fn signals_during_replay_mcap_close_a_valid_interrupted_file() {
         let path = dir.join(&out);
         let info = info_json(&path, &dir);
         assert_eq!(status(&info), "INTERRUPTED", "SIG{sig}");
-        let py = python_report(&dir, &path, &[path.clone()]);
+        let py = python_report(&dir, &path, std::slice::from_ref(&path));
         assert_eq!(py["files"][0]["non_seeking"], py["reference"], "{py}");
         println!("replay SIG{sig}: INTERRUPTED, {} messages", py["reference"]);
     }
