@@ -36,8 +36,8 @@ pub const PARTIAL_SUFFIX: &str = ".partial";
 pub enum OutputError {
     /// The output is the same file as one of the inputs.
     #[error(
-        "the output {} is the input {} (the same file): writing it would destroy the input; \
-         choose another output path",
+        "the output {} is one of the inputs ({}, the same file): writing it would destroy \
+         the input; choose another output path",
         output.display(), input.display()
     )]
     IsInput {
