@@ -69,6 +69,21 @@ pub enum RunError {
     /// still complete.
     #[error(transparent)]
     Stream(Box<dyn std::error::Error + Send + Sync>),
+    /// The run reached its end but no wheel load ever reached the probe (the
+    /// vehicles crossed within one step, or the probe sits on a support), so
+    /// the impact factor is undefined; the recording says FAILED.
+    #[error(
+        "no wheel load reached the probe on any step (max static deflection 0): the vehicles \
+         crossed the bridge within one step of dt = {dt:e} s, or the probe sits on a support; \
+         choose a smaller solver.dt (or a lower speed); the run is recorded in {} as FAILED",
+        path.display()
+    )]
+    NoLoad {
+        /// The time step [s].
+        dt: f64,
+        /// The (valid) recording.
+        path: PathBuf,
+    },
     /// Interrupted from outside (Ctrl-C, SIGTERM, SIGHUP); the recording is
     /// valid and says so.
     #[error("interrupted at t = {time:.6} s; the partial run is recorded in {}", path.display())]
@@ -400,7 +415,18 @@ fn finish(
     end: End,
     opts: &RunOptions,
 ) -> Result<RunSummary, RunError> {
+    // A completed run whose probe never saw a static load has no impact
+    // factor (0/0): a failure, never a COMPLETED NaN.
+    let no_load = matches!(end, End::Completed) && tracked.peaks.max_static <= 0.0;
     let (status, reason) = match &end {
+        End::Completed if no_load => (
+            Status::Failed,
+            format!(
+                "no wheel load reached the probe on any step: the vehicles crossed within one \
+                 step of dt = {:e} s, or the probe sits on a support",
+                scenario.dt
+            ),
+        ),
         End::Completed => (Status::Completed, String::new()),
         End::Interrupted { .. } => (
             Status::Interrupted,
@@ -423,6 +449,10 @@ fn finish(
     sinks.finish(&summary, time)?;
     let path = opts.output.to_path_buf();
     match end {
+        End::Completed if no_load => Err(RunError::NoLoad {
+            dt: scenario.dt,
+            path,
+        }),
         End::Completed => Ok(summary),
         End::Interrupted { time } => Err(RunError::Interrupted { time, path }),
         End::Failed(source) => Err(RunError::Solver { source, path }),

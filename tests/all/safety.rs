@@ -510,3 +510,32 @@ fn info_refuses_endless_input_and_reads_lz4() {
     let o = vbi(&["diff", "z.mcap", "lz4.mcap"], &dir);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
 }
+
+#[test]
+fn a_vehicle_crossing_within_one_step_is_a_failure_not_a_nan() {
+    let dir = common::scratch("safety_one_step");
+    moving_force(&dir);
+    let o = vbi(
+        &[
+            "run",
+            "c.toml",
+            "-o",
+            "fast.mcap",
+            "-q",
+            "--set",
+            "vehicles.0.speed=1e6",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("crossed the bridge within one step"),
+        "{}",
+        stderr(&o)
+    );
+    let info = info_json(&dir.join("fast.mcap"), &dir);
+    assert_eq!(status(&info), "FAILED");
+    // At a normal speed the same config completes.
+    let o = vbi(&["run", "c.toml", "-o", "slow.mcap", "-q"], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
