@@ -5,6 +5,7 @@ mod diff;
 mod info;
 mod modes;
 mod plot;
+mod recover;
 mod replay;
 mod run;
 mod spectrum;
@@ -36,6 +37,8 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Compare two recordings field by field (exit 0 within tolerance, 1 differ, 2 error).
     Diff(diff::DiffArgs),
+    /// Rebuild a valid recording from the complete chunks of a killed run's .partial file.
+    Recover(recover::RecoverArgs),
     /// Re-log recordings into one Rerun stream or one MCAP, under /runs/<name>, with /diff for two.
     Replay(replay::ReplayArgs),
     /// Plot recordings (report figures, or chosen fields) over time or position, as SVG or PNG.
@@ -56,6 +59,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Diff(args) => diff::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Recover(args) => recover::run(args),
         Command::Spectrum(args) => spectrum::run(args),
         Command::Sweep(args) => sweep::run(args),
     }
