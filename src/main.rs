@@ -7,6 +7,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = cli::Cli::parse();
     match cli::dispatch(cli) {
         Ok(code) => code,
@@ -33,4 +34,18 @@ fn message(e: &anyhow::Error) -> String {
         out.push_str(&text);
     }
     out
+}
+
+/// Restores the default action of SIGPIPE, which the Rust runtime ignores:
+/// a reader that closes the pipe early (`vbi diff A B | head`) then ends
+/// vbi quietly, as it ends `grep` or `cat`, instead of making the next
+/// `println!` panic. Output files are not pipes, so recordings are not
+/// affected.
+fn quiet_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_DFL installs no handler
+    // and is async-signal-safe; nothing in vbi relies on SIGPIPE being ignored.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
 }

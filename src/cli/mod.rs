@@ -21,6 +21,11 @@ use vbi::replay::Alignment;
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Refuse a model whose estimated memory exceeds SIZE (bytes, or with a
+    /// unit: 512M, 4G; or a share of the machine's memory: 25%). Default:
+    /// half of the machine's memory.
+    #[arg(long, global = true, value_name = "SIZE")]
+    max_memory: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -45,6 +50,15 @@ enum Command {
 
 /// Runs the chosen subcommand.
 pub fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
+    if let Some(size) = &cli.max_memory {
+        use vbi::config::validate::{machine_memory, set_memory_limit};
+        let bytes = vbi::model::budget::parse_size(size, machine_memory().unwrap_or(0))
+            .map_err(|e| anyhow::anyhow!("--max-memory {e}"))?;
+        if bytes == 0 {
+            anyhow::bail!("--max-memory {size}: the machine's memory is unknown; give a size");
+        }
+        set_memory_limit(bytes);
+    }
     match cli.command {
         Command::Run(args) => run::run(args),
         Command::Modes(args) => modes::run(args),

@@ -89,8 +89,8 @@ impl LoadedConfig {
             location: locate_key(&self.source, key)
                 .map(|(l, c)| format!(":{l}:{c}"))
                 .unwrap_or_default(),
-            key: key.to_string(),
-            reason,
+            key: clip(key, MAX_QUOTED),
+            reason: clip(&reason, MAX_QUOTED * 8),
         }
     }
 
@@ -148,6 +148,18 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedConfig, ConfigErr
         path: path.to_path_buf(),
         source,
     })?;
+    parse(path, source, overrides)
+}
+
+/// Like [`load`], from the text `source` of the file `path` (named in errors).
+///
+/// # Errors
+/// As [`load`], except [`ConfigError::Io`].
+pub fn parse(
+    path: &Path,
+    source: String,
+    overrides: &[String],
+) -> Result<LoadedConfig, ConfigError> {
     let mut table: toml::Table = source.parse().map_err(|e: toml::de::Error| {
         let (line, column) = e
             .span()
@@ -198,7 +210,7 @@ const EXCLUSIVE: [(&str, &str); 2] = [("speed", "alpha"), ("start_gap", "start_x
 
 fn apply_override(table: &mut toml::Table, arg: &str) -> Result<String, ConfigError> {
     let bad = |reason: &str| ConfigError::Override {
-        arg: arg.to_string(),
+        arg: clip(arg, MAX_QUOTED),
         reason: reason.to_string(),
     };
     let (key, raw) = arg
@@ -294,6 +306,14 @@ fn locate_key(source: &str, key: &str) -> Option<(usize, usize)> {
     None
 }
 
+/// The longest user-given text (a key, a value) an error message quotes
+/// whole; longer ones are cut, with their length.
+const MAX_QUOTED: usize = 120;
+
+fn clip(text: &str, max: usize) -> String {
+    crate::model::budget::clip(text, max)
+}
+
 /// Appends "did you mean `x`?" to serde's "unknown field" messages.
 pub(crate) fn with_suggestion(message: &str, also_valid: &[&str]) -> String {
     let Some(rest) = message.strip_prefix("unknown field `") else {
@@ -306,7 +326,9 @@ pub(crate) fn with_suggestion(message: &str, also_valid: &[&str]) -> String {
     let expected = expected.split(" for key").next().unwrap_or(expected);
     let mut candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
     candidates.extend(also_valid.iter().filter(|k| **k != "type"));
-    match nearest(field, &candidates) {
+    let word: String = field.chars().take(MAX_QUOTED).collect();
+    let field = clip(field, MAX_QUOTED);
+    match nearest(&word, &candidates) {
         Some(best) => format!(
             "unknown key `{field}`; did you mean `{best}`? (valid keys here: {})",
             candidates.join(", ")

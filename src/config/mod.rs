@@ -20,6 +20,7 @@ pub mod reuse;
 mod roughness;
 pub mod schema;
 mod time_step;
+pub mod validate;
 mod vehicles;
 
 pub use bridge::build_model;

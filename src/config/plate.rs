@@ -68,7 +68,10 @@ impl PlateDeck {
 
 /// The span lengths of `[bridge]`: `spans`, or one span of `length`; with
 /// both, they must agree.
-fn span_lengths(cfg: &LoadedConfig, b: &PlateBridgeConfig) -> Result<Vec<f64>, ConfigError> {
+pub(super) fn span_lengths(
+    cfg: &LoadedConfig,
+    b: &PlateBridgeConfig,
+) -> Result<Vec<f64>, ConfigError> {
     let spans = match (b.length, &b.spans) {
         (Some(l), None) => vec![check_positive(cfg, "bridge.length", l)?],
         (None, Some(s)) => s.clone(),
@@ -104,7 +107,7 @@ fn span_lengths(cfg: &LoadedConfig, b: &PlateBridgeConfig) -> Result<Vec<f64>, C
 /// Elements along x in each span: given per span, or the whole deck's
 /// count shared in proportion to the span lengths, which must come out
 /// whole so that a mesh line falls on every pier.
-fn span_columns(
+pub(super) fn span_columns(
     cfg: &LoadedConfig,
     elements: &ElementsX,
     spans: &[f64],

@@ -12,8 +12,31 @@ pub(super) fn roughness(
     crossing_time: f64,
     deck: (f64, f64),
 ) -> Result<RoughnessProfile, ConfigError> {
-    let Some(table) = &cfg.config.roughness else {
+    let Some((spec, tracks)) = roughness_spec(cfg)? else {
         return Ok(RoughnessProfile::flat());
+    };
+    let tail = cfg.config.solver.tail.max(0.0);
+    let t_end = crossing_time + tail;
+    let (mut lo, mut hi) = deck;
+    for run in &problem.traffic {
+        for i in 0..run.vehicle.contacts.len() {
+            for t in [0.0, t_end] {
+                let x = run.contact_x(i, t);
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+    }
+    RoughnessProfile::generate_tracks(&spec, tracks, lo, hi, 2.0 * (deck.1 - deck.0))
+        .map_err(|e| cfg.key_error("roughness", e.to_string()))
+}
+
+/// The `[roughness]` table's spectrum and tracks, checked (`None`: a smooth deck).
+pub(super) fn roughness_spec(
+    cfg: &LoadedConfig,
+) -> Result<Option<(RoughnessSpec, Tracks)>, ConfigError> {
+    let Some(table) = &cfg.config.roughness else {
+        return Ok(None);
     };
     // `tracks` is the road's, not the spectrum's: split off before the spec.
     let mut table = table.clone();
@@ -56,18 +79,5 @@ pub(super) fn roughness(
     let spec: RoughnessSpec = cfg.parse_table("roughness", table)?;
     spec.validate()
         .map_err(|e| cfg.key_error("roughness", e.to_string()))?;
-    let tail = cfg.config.solver.tail.max(0.0);
-    let t_end = crossing_time + tail;
-    let (mut lo, mut hi) = deck;
-    for run in &problem.traffic {
-        for i in 0..run.vehicle.contacts.len() {
-            for t in [0.0, t_end] {
-                let x = run.contact_x(i, t);
-                lo = lo.min(x);
-                hi = hi.max(x);
-            }
-        }
-    }
-    RoughnessProfile::generate_tracks(&spec, tracks, lo, hi, 2.0 * (deck.1 - deck.0))
-        .map_err(|e| cfg.key_error("roughness", e.to_string()))
+    Ok(Some((spec, tracks)))
 }

@@ -31,46 +31,7 @@ pub fn scenario_with_stability(
     known: Option<StabilityLimit>,
 ) -> Result<Scenario, ConfigError> {
     let s = &cfg.config.solver;
-    let tail = check_non_negative(cfg, "solver.tail", s.tail)?;
-    if s.record_every == 0 {
-        return Err(cfg.key_error(
-            "solver.record_every",
-            "must be at least 1 (1 records every step)",
-        ));
-    }
-    // --- uncoupled methods ---
-    if !(s.tol.is_finite() && s.tol > 0.0 && s.tol <= IterationSettings::MAX_TOL) {
-        return Err(cfg.key_error(
-            "solver.tol",
-            format!(
-                "{} is not a usable tolerance: the contact forces must agree to a relative \
-                 ‖ΔF‖/‖F‖ in (0, {}], e.g. tol = 1e-6",
-                s.tol,
-                IterationSettings::MAX_TOL
-            ),
-        ));
-    }
-    if s.max_iterations == 0 {
-        return Err(cfg.key_error(
-            "solver.max_iterations",
-            "must be at least 1 (iterations per step of the uncoupled methods)",
-        ));
-    }
-    let iteration = IterationSettings {
-        tol: s.tol,
-        max_iterations: s.max_iterations,
-    };
-    // --- end uncoupled methods ---
-    if !(0.0..=1.0).contains(&s.rho_inf) {
-        return Err(cfg.key_error(
-            "solver.rho_inf",
-            format!(
-                "{} is not a spectral radius: generalized-α needs rho_inf in [0, 1] \
-                 (1 = trapezoidal, no numerical damping; 0.8 damps the highest modes)",
-                s.rho_inf
-            ),
-        ));
-    }
+    let (tail, iteration) = solver_settings(cfg)?;
     let t_end = model.crossing_time + tail;
     let samples = 257;
     let stability = known.unwrap_or_else(|| stability_limit(&model.problem, t_end, samples));
@@ -125,4 +86,51 @@ pub fn scenario_with_stability(
         rho_inf: s.rho_inf,
         warnings,
     })
+}
+
+/// The `[solver]` keys that do not depend on the model, checked: the tail
+/// [s] and the uncoupled methods' iteration settings.
+pub(super) fn solver_settings(cfg: &LoadedConfig) -> Result<(f64, IterationSettings), ConfigError> {
+    let s = &cfg.config.solver;
+    let tail = check_non_negative(cfg, "solver.tail", s.tail)?;
+    if s.record_every == 0 {
+        return Err(cfg.key_error(
+            "solver.record_every",
+            "must be at least 1 (1 records every step)",
+        ));
+    }
+    // --- uncoupled methods ---
+    if !(s.tol.is_finite() && s.tol > 0.0 && s.tol <= IterationSettings::MAX_TOL) {
+        return Err(cfg.key_error(
+            "solver.tol",
+            format!(
+                "{} is not a usable tolerance: the contact forces must agree to a relative \
+                 ‖ΔF‖/‖F‖ in (0, {}], e.g. tol = 1e-6",
+                s.tol,
+                IterationSettings::MAX_TOL
+            ),
+        ));
+    }
+    if s.max_iterations == 0 {
+        return Err(cfg.key_error(
+            "solver.max_iterations",
+            "must be at least 1 (iterations per step of the uncoupled methods)",
+        ));
+    }
+    let iteration = IterationSettings {
+        tol: s.tol,
+        max_iterations: s.max_iterations,
+    };
+    // --- end uncoupled methods ---
+    if !(0.0..=1.0).contains(&s.rho_inf) {
+        return Err(cfg.key_error(
+            "solver.rho_inf",
+            format!(
+                "{} is not a spectral radius: generalized-α needs rho_inf in [0, 1] \
+                 (1 = trapezoidal, no numerical damping; 0.8 damps the highest modes)",
+                s.rho_inf
+            ),
+        ));
+    }
+    Ok((tail, iteration))
 }

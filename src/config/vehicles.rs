@@ -22,13 +22,23 @@ const VEHICLE_TYPES: [&str; 8] = [
     "custom",
 ];
 
-pub(super) fn vehicle_run(
+/// The number of dofs of vehicle `i`, its keys checked (type, motion and
+/// model keys; what depends on the deck is checked by [`vehicle_run`]).
+pub(super) fn vehicle_dofs(
+    cfg: &LoadedConfig,
+    i: usize,
+    table: toml::Table,
+) -> Result<usize, ConfigError> {
+    let (_, _, vehicle) = vehicle_parts(cfg, i, table)?;
+    Ok(vehicle.dof_count())
+}
+
+/// Vehicle `i`'s key prefix, motion and model.
+fn vehicle_parts(
     cfg: &LoadedConfig,
     i: usize,
     mut table: toml::Table,
-    deck: (f64, f64),
-    t1: f64,
-) -> Result<VehicleRun, ConfigError> {
+) -> Result<(String, VehicleMotion, Vehicle), ConfigError> {
     let prefix = format!("vehicles.{i}");
     let mut motion_table = toml::Table::new();
     for key in MOTION_KEYS {
@@ -47,7 +57,9 @@ pub(super) fn vehicle_run(
         ));
     };
     if !VEHICLE_TYPES.contains(&kind.as_str()) {
-        let hint = nearest(&kind, &VEHICLE_TYPES).unwrap_or("custom");
+        let hint =
+            nearest(&kind.chars().take(40).collect::<String>(), &VEHICLE_TYPES).unwrap_or("custom");
+        let kind = crate::model::budget::clip(&kind, 40);
         return Err(cfg.key_error(
             &format!("{prefix}.type"),
             format!(
@@ -60,6 +72,17 @@ pub(super) fn vehicle_run(
     motion_table.remove("type");
     let motion: VehicleMotion = cfg.parse_table(&prefix, motion_table)?;
     let vehicle = vehicle_model(cfg, &prefix, &kind, table)?;
+    Ok((prefix, motion, vehicle))
+}
+
+pub(super) fn vehicle_run(
+    cfg: &LoadedConfig,
+    i: usize,
+    table: toml::Table,
+    deck: (f64, f64),
+    t1: f64,
+) -> Result<VehicleRun, ConfigError> {
+    let (prefix, motion, vehicle) = vehicle_parts(cfg, i, table)?;
 
     let length = deck.1 - deck.0;
     let speed = match (motion.speed, motion.alpha) {

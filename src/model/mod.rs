@@ -2,6 +2,7 @@
 //! Nothing here does I/O.
 
 pub mod beam;
+pub mod budget;
 pub mod fe_matrices;
 pub mod fem;
 mod hermite;

@@ -85,6 +85,30 @@ pub struct AlignStats {
     pub unmatched: [u64; 2],
 }
 
+impl AlignStats {
+    /// Adds the counts of `other` (another lane of the same topic); spans
+    /// become the union of both.
+    pub fn merge(&mut self, other: &AlignStats) {
+        let min = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        let max = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        for side in 0..2 {
+            self.count[side] += other.count[side];
+            self.first[side] = min(self.first[side], other.first[side]);
+            self.last[side] = max(self.last[side], other.last[side]);
+            self.outside[side] += other.outside[side];
+            self.unmatched[side] += other.unmatched[side];
+        }
+        self.exact += other.exact;
+        self.interpolated += other.interpolated;
+    }
+}
+
 /// Pairs the samples of one topic (see the module docs).
 #[derive(Debug)]
 pub struct Aligner {

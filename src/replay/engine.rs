@@ -96,6 +96,15 @@ struct Side {
 /// The one message of a one-message topic: its sample and text fields.
 type DirectSample = (Sample, Vec<(String, String)>);
 
+/// One lane of a topic: its messages of one identity
+/// ([`Flattener::identity`]) and one rank among the messages of that
+/// identity at the same log time, aligned on their own.
+struct Lane {
+    /// The identity values and the rank, for messages.
+    name: String,
+    aligner: Aligner,
+}
+
 /// A topic being compared.
 struct TopicState {
     topic: String,
@@ -103,8 +112,17 @@ struct TopicState {
     counts: [u64; 2],
     table: FieldTable,
     flatteners: [Flattener; 2],
-    /// `None` for a one-message topic compared directly.
-    aligner: Option<Aligner>,
+    /// Whether this is a one-message topic compared directly.
+    is_direct: bool,
+    /// The coarser recording (0 = a, 1 = b).
+    coarse: usize,
+    /// Lanes in order of appearance, and their index by (identity, rank).
+    lanes: Vec<Lane>,
+    lane_index: HashMap<(String, u32), usize>,
+    /// Per recording: the key of its last message and, at that key, how
+    /// many messages of each identity it has had.
+    at_key: [Option<f64>; 2],
+    ranks: [HashMap<String, u32>; 2],
     /// One-message topics: each side's sample and texts.
     direct: [Option<DirectSample>; 2],
     acc: Vec<FieldAccumulator>,
@@ -176,6 +194,21 @@ pub(super) fn compare(
             );
         }
     }
+    let all_topics: BTreeSet<&str> = recs
+        .iter()
+        .flat_map(|rec| rec.channels().values())
+        .map(|c| c.topic.as_str())
+        .collect();
+    for glob in &options.topics {
+        if !all_topics.iter().any(|t| glob.matches(t)) {
+            return Err(no_match(
+                "--topic",
+                glob,
+                "topic of either recording",
+                &all_topics,
+            ));
+        }
+    }
     let mut topics_only: [Vec<String>; 2] = [Vec::new(), Vec::new()];
     for side in 0..2 {
         topics_only[side] = by_topic[side]
@@ -209,7 +242,12 @@ pub(super) fn compare(
                 Flattener::new(sa.descriptor, 0, direct),
                 Flattener::new(sb.descriptor, 1, direct),
             ],
-            aligner: (!direct).then(|| Aligner::new(coarse)),
+            is_direct: direct,
+            coarse,
+            lanes: Vec::new(),
+            lane_index: HashMap::new(),
+            at_key: [None, None],
+            ranks: [HashMap::new(), HashMap::new()],
             direct: [None, None],
             acc: Vec::new(),
             capture_cols: Vec::new(),
@@ -288,11 +326,30 @@ pub(super) fn compare(
                     log_time_ns: m.log_time,
                     reason,
                 })?;
-            state.take_sample(side, key, row, capture, &mut series, &to_report);
+            let identity = state.flatteners[side].identity().to_owned();
+            state.take_sample(side, key, &identity, row, capture, &mut series, &to_report);
         }
         heads[side] = head_key(&mut streams[side], &mut clocks, side)?;
     }
 
+    if !options.fields.is_empty() {
+        let mut paths: BTreeSet<&str> = BTreeSet::new();
+        let mut selected: BTreeSet<&str> = BTreeSet::new();
+        for state in &states {
+            paths.extend(state.table.all_paths());
+            selected.extend((0..state.table.len()).filter_map(|id| state.table.name(id)));
+        }
+        for glob in &options.fields {
+            if !selected.iter().any(|f| glob.matches(f)) {
+                return Err(no_match(
+                    "--field",
+                    glob,
+                    "field of the compared topics",
+                    &paths,
+                ));
+            }
+        }
+    }
     let tolerances = &options.tolerances;
     let mut topic_diffs = Vec::new();
     let mut field_diffs = Vec::new();
@@ -371,6 +428,24 @@ fn position_clock(rec: &Recording) -> Result<PositionClock, ReplayError> {
     )
 }
 
+/// The error for a `--topic`/`--field` glob that matches none of `names`,
+/// with the nearest name.
+fn no_match(option: &str, glob: &Glob, what: &str, names: &BTreeSet<&str>) -> ReplayError {
+    let candidates: Vec<&str> = names.iter().copied().collect();
+    let pattern = crate::model::budget::clip(glob.as_str(), 80);
+    // The edit distance is quadratic in the lengths: a bounded prefix suffices.
+    let word: String = glob.as_str().chars().take(200).collect();
+    let hint = match crate::config::load::nearest(&word, &candidates) {
+        Some(best) => format!("; the nearest is {best:?}"),
+        None => format!("; there is no {what}"),
+    };
+    ReplayError::Selection {
+        reason: format!(
+            "{option} {pattern:?} matches no {what}{hint} (globs: `*` any text, `?` one character)"
+        ),
+    }
+}
+
 fn side_name(side: usize) -> &'static str {
     if side == 0 {
         "a"
@@ -382,10 +457,12 @@ fn side_name(side: usize) -> &'static str {
 impl TopicState {
     /// Routes one flattened message of recording `side` at alignment key
     /// `key` (`None`: outside the position clock's span).
+    #[allow(clippy::too_many_arguments)]
     fn take_sample(
         &mut self,
         side: usize,
         key: Option<f64>,
+        identity: &str,
         row: Vec<Option<f64>>,
         capture: &CaptureSpec,
         series: &mut Vec<Series>,
@@ -420,7 +497,7 @@ impl TopicState {
                 self.capture_cols.push(slot);
             }
         }
-        if self.aligner.is_none() {
+        if self.is_direct {
             // One message each: compared directly, whatever its key.
             let at = key.unwrap_or(f64::NAN);
             for (id, v) in row.iter().enumerate() {
@@ -451,9 +528,8 @@ impl TopicState {
                 self.acc[id].raw(side, at, *v);
             }
         }
-        let Some(aligner) = self.aligner.as_mut() else {
-            return;
-        };
+        let lane = self.lane(side, key, identity);
+        let aligner = &mut self.lanes[lane].aligner;
         let (acc, cols, paired) = (&mut self.acc, &self.capture_cols, &mut self.paired);
         aligner.push(side, Sample { key, values: row }, &mut |key, a, b| {
             let at = to_report(key);
@@ -471,6 +547,39 @@ impl TopicState {
         });
     }
 
+    /// The lane of a message of recording `side` at `key` with `identity`:
+    /// its rank is the number of messages of that identity the recording
+    /// had before it at the same key, so the k-th such message of a is
+    /// paired with the k-th of b, whichever recording comes first.
+    fn lane(&mut self, side: usize, key: f64, identity: &str) -> usize {
+        if self.at_key[side] != Some(key) {
+            self.at_key[side] = Some(key);
+            self.ranks[side].clear();
+        }
+        let rank = match self.ranks[side].get_mut(identity) {
+            Some(r) => {
+                *r += 1;
+                *r
+            }
+            None => {
+                self.ranks[side].insert(identity.to_owned(), 0);
+                0
+            }
+        };
+        let coarse = self.coarse;
+        let lanes = &mut self.lanes;
+        *self
+            .lane_index
+            .entry((identity.to_owned(), rank))
+            .or_insert_with(|| {
+                lanes.push(Lane {
+                    name: lane_name(identity, rank),
+                    aligner: Aligner::new(coarse),
+                });
+                lanes.len() - 1
+            })
+    }
+
     /// The topic's report and its fields' reports.
     fn finish(
         mut self,
@@ -484,15 +593,28 @@ impl TopicState {
         let mut problems = Vec::new();
         let mut texts = Vec::new();
         let mut coarse = None;
-        let stats = match self.aligner.take() {
-            Some(aligner) => {
-                let c = aligner.coarse();
+        let stats = match self.is_direct {
+            false => {
+                let c = self.coarse;
                 coarse = Some(c);
-                let stats = aligner.finish();
-                self.align_problems(&stats, c, to_report, &mut problems);
-                Some(stats)
+                let mut total = AlignStats::default();
+                let named = self.lanes.len() > 1;
+                for lane in std::mem::take(&mut self.lanes) {
+                    let stats = lane.aligner.finish();
+                    let mut found = Vec::new();
+                    self.align_problems(&stats, c, to_report, &mut found);
+                    for p in found {
+                        problems.push(if named {
+                            format!("{}: {p}", lane.name)
+                        } else {
+                            p
+                        });
+                    }
+                    total.merge(&stats);
+                }
+                Some(total)
             }
-            None => {
+            true => {
                 if let [Some((sa, ta)), Some((sb, tb))] = &self.direct {
                     let n = sa.values.len().max(sb.values.len());
                     for id in 0..n {
@@ -624,4 +746,16 @@ fn text_diffs(a: &[(String, String)], b: &[(String, String)]) -> Vec<TextDiff> {
             b: mb.get(k).map(|s| (*s).to_owned()),
         })
         .collect()
+}
+
+/// A lane's name in messages: its identity values and, past the first, its
+/// rank at its log time (`truck-1`, `message 2 at its time`).
+fn lane_name(identity: &str, rank: u32) -> String {
+    let values: Vec<&str> = identity.split('\u{1f}').filter(|v| !v.is_empty()).collect();
+    let values = crate::model::budget::clip(&values.join(", "), 60);
+    match (values.is_empty(), rank) {
+        (true, r) => format!("message {} at its time", r + 1),
+        (false, 0) => values,
+        (false, r) => format!("{values} (message {} at its time)", r + 1),
+    }
 }

@@ -124,6 +124,12 @@ pub enum ReplayError {
         reason: String,
     },
     /// The golden-recording manifest is unreadable or invalid.
+    /// A `--topic` or `--field` glob that selects nothing.
+    #[error("{reason}")]
+    Selection {
+        /// The glob, what it was matched against, and the nearest name.
+        reason: String,
+    },
     #[error("golden manifest {}: {reason}", path.display())]
     Manifest {
         /// The manifest file.

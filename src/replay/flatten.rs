@@ -22,7 +22,8 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 
 use prost_reflect::{
-    DescriptorPool, DynamicMessage, MapKey, MessageDescriptor, ReflectMessage, Value,
+    DescriptorPool, DynamicMessage, FieldDescriptor, Kind, MapKey, MessageDescriptor,
+    ReflectMessage, Value,
 };
 
 use super::reader::SchemaRecord;
@@ -54,6 +55,9 @@ pub struct FieldTable {
     ids: HashMap<String, usize>,
     seen: Vec<[bool; 2]>,
     select: Vec<Glob>,
+    /// Paths seen but not selected (for the nearest name to a glob that
+    /// selects nothing).
+    unselected: std::collections::BTreeSet<String>,
 }
 
 impl FieldTable {
@@ -90,6 +94,14 @@ impl FieldTable {
             .unwrap_or(false)
     }
 
+    /// Every path seen, selected or not.
+    pub fn all_paths(&self) -> impl Iterator<Item = &str> {
+        self.names
+            .iter()
+            .map(String::as_str)
+            .chain(self.unselected.iter().map(String::as_str))
+    }
+
     /// The column of `path` seen in recording `side`, created if new; `None`
     /// if the path is not selected.
     fn register(&mut self, path: &str, side: usize) -> Option<usize> {
@@ -97,6 +109,9 @@ impl FieldTable {
             Some(&id) => id,
             None => {
                 if !self.select.is_empty() && !self.select.iter().any(|g| g.matches(path)) {
+                    if !self.unselected.contains(path) {
+                        self.unselected.insert(path.to_owned());
+                    }
                     return None;
                 }
                 self.names.push(path.to_owned());
@@ -124,20 +139,31 @@ pub struct Flattener {
     path: String,
     /// Text fields of the last message, if collected.
     texts: Option<Vec<(String, String)>>,
+    /// The message type's identity fields ([`IDENTITY_FIELDS`]) and their
+    /// values in the last message.
+    identity_fields: Vec<FieldDescriptor>,
+    identity: String,
 }
+
+/// Top-level string fields that name what a message is about (a frame, an
+/// entity, a probe): messages of one topic at the same log time are paired
+/// by their values (see [`Flattener::identity`]).
+pub const IDENTITY_FIELDS: [&str; 4] = ["child_frame_id", "frame_id", "id", "name"];
 
 impl Flattener {
     /// A flattener for messages of type `descriptor` from recording `side`
     /// (0 = a, 1 = b). With `texts`, string fields are kept too.
     pub fn new(descriptor: MessageDescriptor, side: usize, texts: bool) -> Self {
         Self {
-            descriptor,
             side,
             layouts: Vec::new(),
             signature: Vec::new(),
             values: Vec::new(),
             path: String::new(),
             texts: texts.then(Vec::new),
+            identity_fields: descriptor_identity(&descriptor),
+            identity: String::new(),
+            descriptor,
         }
     }
 
@@ -161,6 +187,13 @@ impl Flattener {
         self.signature.clear();
         self.values.clear();
         self.path.clear();
+        self.identity.clear();
+        for field in &self.identity_fields {
+            if let Value::String(v) = message.get_field(field).as_ref() {
+                self.identity.push_str(v);
+            }
+            self.identity.push('\u{1f}');
+        }
         if let Some(texts) = self.texts.as_mut() {
             texts.clear();
         }
@@ -212,6 +245,22 @@ impl Flattener {
     pub fn texts(&self) -> Option<&[(String, String)]> {
         self.texts.as_deref()
     }
+
+    /// The identity of the last message flattened: the values of its type's
+    /// [`IDENTITY_FIELDS`] (empty if it has none), so that `/tf` transforms
+    /// of two vehicles at one log time are told apart by `child_frame_id`.
+    pub fn identity(&self) -> &str {
+        &self.identity
+    }
+}
+
+/// The [`IDENTITY_FIELDS`] that `descriptor` has as singular strings.
+fn descriptor_identity(descriptor: &MessageDescriptor) -> Vec<FieldDescriptor> {
+    IDENTITY_FIELDS
+        .iter()
+        .filter_map(|name| descriptor.get_field_by_name(name))
+        .filter(|f| !f.is_list() && !f.is_map() && f.kind() == Kind::String)
+        .collect()
 }
 
 /// One traversal of a message, in descriptor field order.

@@ -20,6 +20,7 @@ mod fem_frame;
 mod fem_girder;
 mod fem_gmsh;
 mod fem_shell;
+mod gate;
 mod golden;
 mod implicit;
 mod moving_force;
