@@ -93,10 +93,15 @@ pub fn validate(cfg: &LoadedConfig, limit: u64) -> Result<Estimate, ConfigError>
         return Err(cfg.key_error(
             key,
             format!(
-                "the model would need about {} of memory ({}: {} for {} bridge dofs, {} modes \
+                "the model would need {} {} of memory ({}: {} for {} bridge dofs, {} modes \
                  and {} vehicle dofs), above the limit of {}: use a coarser mesh, fewer modes \
                  or fewer vehicles, or raise the limit with --max-memory (default {:.0} % of \
                  the machine's memory)",
+                if total == u64::MAX {
+                    "more than"
+                } else {
+                    "about"
+                },
                 Bytes(total),
                 what,
                 Bytes(largest),

@@ -194,7 +194,7 @@ fn every_command_that_prints_ends_quietly_on_a_closed_pipe() {
         vec!["modes", &c],
         vec!["run", &c, "-o", &out],
         vec!["compare", &c],
-        vec!["spectrum", &r, "--field", "/bridge/midspan:displacement"],
+        vec!["spectrum", &r, "--field", "/bridge/midspan.displacement"],
     ];
     for args in &commands {
         let o = closed_stdout(args, &dir);
@@ -275,7 +275,7 @@ fn oversized_counts_are_refused_with_the_estimate_and_the_limit() {
             let e = stderr(&o);
             assert_eq!(code(&o), Some(2), "{name} {cmd}: {e}");
             assert!(e.contains(&format!("`{key}`")), "{name}: {e}");
-            assert!(e.contains("would need about"), "{name}: {e}");
+            assert!(e.contains("the model would need "), "{name}: {e}");
             assert!(e.contains("above the limit of 4.0 GiB"), "{name}: {e}");
             assert!(!e.contains("panicked"), "{name}: {e}");
         }
