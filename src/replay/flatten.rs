@@ -36,14 +36,31 @@ use super::tolerance::Glob;
 /// A description of why the schema is unusable (not a descriptor set, or
 /// no message of that name in it).
 pub fn message_descriptor(schema: &SchemaRecord) -> Result<MessageDescriptor, String> {
-    let pool = DescriptorPool::decode(schema.data.as_slice())
-        .map_err(|e| format!("not a valid protobuf FileDescriptorSet ({e})"))?;
+    let pool = decode_pool(&schema.data)?;
     pool.get_message_by_name(&schema.name).ok_or_else(|| {
         format!(
             "its FileDescriptorSet defines no message named {:?}",
             schema.name
         )
     })
+}
+
+/// A `FileDescriptorSet` decoded into a pool. prost-reflect 0.16 can panic
+/// on some malformed sets (an index out of bounds while it labels the
+/// error, found by the `mcap` fuzz target): the panic is caught, with the
+/// panic hook silenced meanwhile, and reported as an unusable schema.
+fn decode_pool(data: &[u8]) -> Result<DescriptorPool, String> {
+    let invalid =
+        |e: &dyn std::fmt::Display| format!("not a valid protobuf FileDescriptorSet ({e})");
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let decoded = std::panic::catch_unwind(|| DescriptorPool::decode(data));
+    std::panic::set_hook(hook);
+    match decoded {
+        Ok(Ok(pool)) => Ok(pool),
+        Ok(Err(e)) => Err(invalid(&e)),
+        Err(_) => Err(invalid(&"its descriptors are inconsistent")),
+    }
 }
 
 /// The fields of one topic, shared by both recordings: path ↔ column, and

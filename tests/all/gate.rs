@@ -8,6 +8,8 @@ use std::process::{Command, Stdio};
 
 use crate::common::{scratch, stderr, stdout, vbi, write_config, QUARTER_CAR};
 
+// `scratch_file` serves the AFL++ binaries only.
+#[allow(dead_code)]
 #[path = "../../fuzz/src/targets.rs"]
 mod targets;
 
@@ -350,7 +352,7 @@ fn inputs(dir: &str, target: &str) -> Vec<PathBuf> {
         std::fs::read_dir(Path::new(ROOT).join("fuzz").join(dir).join(target))
             .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
             .unwrap_or_default();
-    files.retain(|p| p.is_file() && !p.file_name().is_some_and(|n| n == "README.md"));
+    files.retain(|p| p.is_file() && p.file_name().is_none_or(|n| n != "README.md"));
     files.sort();
     files
 }
