@@ -21,6 +21,7 @@ mod roughness;
 pub mod schema;
 mod time_step;
 pub mod traffic;
+pub mod validate;
 mod vehicles;
 
 pub use bridge::build_model;

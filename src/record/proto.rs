@@ -190,7 +190,7 @@ mod tests {
         let scene_files: Vec<&str> = scene.file.iter().map(|f| f.name()).collect();
         // Imports first, each once, ending with the file that defines the type.
         assert_eq!(scene_files.last(), Some(&"foxglove/SceneUpdate.proto"));
-        // Every foxglove file but FrameTransform, plus duration and timestamp.
+        // Every foxglove file but FrameTransform(s), plus duration and timestamp.
         assert_eq!(scene_files.len(), 19, "{scene_files:?}");
         assert!(scene_files.contains(&"google/protobuf/timestamp.proto"));
         assert_eq!(
@@ -203,6 +203,8 @@ mod tests {
                 "vbi.ProbeSample",
                 "vbi.RunSummary",
                 "vbi.SolverIterations",
+                "vbi.TrafficVehicle",
+                "vbi.TrafficVehicles",
                 "vbi.VehicleState",
                 "vbi.WheelContact",
                 "vbi.WheelContacts",
