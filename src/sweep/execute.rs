@@ -109,6 +109,8 @@ pub struct Figures {
     /// Per vehicle: extreme contact forces [N].
     pub min_force: Vec<f64>,
     pub max_force: Vec<f64>,
+    /// Tensile contacts and separations (the summary's lift-off figures).
+    pub(crate) events: ContactEvents,
 }
 
 /// Steps `scenario` with its method, tracking the table's figures: no
@@ -128,7 +130,9 @@ pub fn step(scenario: &Scenario) -> Result<(Figures, u64), (SolverError, u64)> {
         max_acceleration: 0.0,
         min_force: vec![f64::INFINITY; nv],
         max_force: vec![f64::NEG_INFINITY; nv],
+        events: ContactEvents::default(),
     };
+    f.events.prepare(problem);
     if let Some(traffic) = &scenario.model.traffic {
         return step_traffic(scenario, traffic, &wheels, f);
     }
@@ -141,6 +145,7 @@ pub fn step(scenario: &Scenario) -> Result<(Figures, u64), (SolverError, u64)> {
         let ws = probe.static_deflection(snap);
         f.peaks.update(snap.time, w, ws);
         f.max_acceleration = f.max_acceleration.max(a.abs());
+        f.events.update(snap);
         for (v, r) in wheels.iter().enumerate() {
             for &force in &snap.contact_force[r.clone()] {
                 f.min_force[v] = f.min_force[v].min(force);
@@ -195,6 +200,7 @@ fn step_traffic(
             }
             f.peaks.update(snap.time, w, ws);
             f.max_acceleration = f.max_acceleration.max(a.abs());
+            f.events.update(snap);
             if (view.step % 256 == 0 || view.step == scenario.steps) && !view.active.is_sane() {
                 diverged = Some(view.step);
                 return ControlFlow::Break(());
@@ -334,7 +340,7 @@ fn summary_recording(
         scenario,
         &f.peaks,
         &extremes,
-        &ContactEvents::default(),
+        &f.events,
         scenario.steps,
         Status::Completed,
         String::new(),

@@ -654,3 +654,50 @@ fn pandas_and_pyarrow_read_the_table_with_its_types() {
     assert!(output.status.success(), "{}", text(&output));
     assert!(String::from_utf8_lossy(&output.stdout).contains("4 rows ok"));
 }
+
+#[test]
+fn summary_recordings_carry_the_runs_lift_off_figures() {
+    // Example 1 case 2 goes tensile (its contact forces swing about a 27 N
+    // static load): a sweep's summary-only recording must say so exactly as
+    // `vbi run` does, not leave the lift-off fields at zero.
+    let dir = common::scratch("sweep_liftoff");
+    let sweep = common::write_config(
+        &dir,
+        "liftoff.toml",
+        &format!(
+            "base = \"{}\"\nseed = 1\nrecord = \"summary\"\n[grid]\n\"solver.dt\" = [2e-5]\n",
+            config("example1-case2.toml")
+        ),
+    );
+    let out = dir.join("out");
+    let o = run(vbi().args(["sweep", "-q", "-o"]).arg(&out).arg(&sweep));
+    assert!(o.status.success(), "{}", text(&o));
+    let swept = vbi::record::inspect(&out.join("runs/000000.mcap"))
+        .expect("recording")
+        .run_summary
+        .expect("summary");
+    let single = dir.join("single.mcap");
+    let o = run(vbi()
+        .args([
+            "run",
+            "-q",
+            "--scene-rate",
+            "0",
+            "--set",
+            "solver.dt=2e-5",
+            "-o",
+        ])
+        .arg(&single)
+        .arg(config("example1-case2.toml")));
+    assert!(o.status.success(), "{}", text(&o));
+    let alone = vbi::record::inspect(&single)
+        .expect("recording")
+        .run_summary
+        .expect("summary");
+    assert!(alone.tensile_contacts > 0, "{alone:?}");
+    assert_eq!(swept.tensile_contacts, alone.tensile_contacts);
+    assert_eq!(swept.tensile_episodes, alone.tensile_episodes);
+    assert_eq!(swept.first_tensile_time, alone.first_tensile_time);
+    assert_eq!(swept.most_tensile_force, alone.most_tensile_force);
+    assert_eq!(swept.impact_factor, alone.impact_factor);
+}
