@@ -233,6 +233,8 @@ fn signals_during_replay_mcap_close_a_valid_interrupted_file() {
         assert_eq!(py["files"][0]["non_seeking"], py["reference"], "{py}");
         println!("replay SIG{sig}: INTERRUPTED, {} messages", py["reference"]);
     }
+    // Hundreds of MB of recordings: kept only when an assertion failed.
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -307,6 +309,8 @@ fn recover_rebuilds_an_exact_prefix_of_killed_runs() {
         assert!(got as f64 >= 0.99 * upto as f64, "{got} of {upto} messages");
         assert!(got > 0 || partial_sizes[k] < 1_000_000);
     }
+    // Hundreds of MB of recordings: kept only when an assertion failed.
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
