@@ -99,19 +99,30 @@ pub(super) fn assemble(cfg: &LoadedConfig, parts: BridgeParts) -> Result<Model, 
     let crossing_time = problem.crossing_end_time();
     problem.roughness = roughness(cfg, &problem, crossing_time, range)?;
 
+    let probe = midspan_probe(&problem, probe_x, probe_y, influence);
+    Ok(Model::new(cfg, problem, probe, crossing_time))
+}
+
+/// The probe at (x, y) of `problem`'s deck: its modal contact vector, the
+/// static influence line and the static wheel loads of `problem`'s vehicles.
+pub(super) fn midspan_probe(
+    problem: &Problem,
+    x: f64,
+    y: f64,
+    influence: InfluenceFn,
+) -> MidspanProbe {
     let r = problem.mode_count();
     let mut shape = ShapeSample::EMPTY;
     let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
-    problem.deck.shape_at_into(probe_x, probe_y, &mut shape);
+    problem.deck.shape_at_into(x, y, &mut shape);
     problem
         .modal
         .contact_vector_into(&shape, &mut psi, &mut dpsi);
-    let probe = MidspanProbe {
-        x: probe_x,
-        y: probe_y,
+    MidspanProbe {
+        x,
+        y,
         psi,
         influence,
         static_loads: problem.static_wheel_loads(),
-    };
-    Ok(Model::new(cfg, problem, probe, crossing_time))
+    }
 }

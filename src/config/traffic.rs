@@ -440,9 +440,7 @@ pub(super) fn assemble_traffic(
 ) -> Result<super::build::Model, ConfigError> {
     use crate::model::roughness::RoughnessProfile;
     use crate::model::traffic::SharedDeck;
-    use crate::model::ShapeSample;
     use crate::solver::active::{exit_time, ActiveTraffic};
-    use crate::solver::probe::MidspanProbe;
     use crate::solver::problem::Problem;
     use std::sync::Arc;
 
@@ -484,20 +482,7 @@ pub(super) fn assemble_traffic(
     problem.traffic = runs;
     let crossing_time = problem.crossing_end_time();
 
-    let r = problem.mode_count();
-    let mut shape = ShapeSample::EMPTY;
-    let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
-    problem.deck.shape_at_into(probe_x, probe_y, &mut shape);
-    problem
-        .modal
-        .contact_vector_into(&shape, &mut psi, &mut dpsi);
-    let probe = MidspanProbe {
-        x: probe_x,
-        y: probe_y,
-        psi,
-        influence,
-        static_loads: problem.static_wheel_loads(),
-    };
+    let probe = super::assemble::midspan_probe(&problem, probe_x, probe_y, influence);
     let mut model = super::build::Model::new(cfg, problem, probe, crossing_time);
     model.traffic = Some(ActiveTraffic {
         deck,

@@ -22,6 +22,8 @@ use crate::scene::{Scene, SceneError};
 use crate::solver::coupled::CoupledStepper;
 use crate::solver::implicit::ImplicitStepper;
 use crate::solver::probe::PeakTracker;
+use crate::solver::problem::Snapshot;
+use crate::solver::uncoupled::IterationStats;
 use crate::solver::uncoupled::UncoupledStepper;
 use crate::solver::{SolverError, Stepper};
 use crate::viewer::RerunTarget;
@@ -321,6 +323,111 @@ pub fn execute(
         .map(|summary| RunOutcome { summary, wall_time })
 }
 
+/// What a stepping loop hands on after each step, shared by plain and
+/// traffic runs: the sanity and interrupt checks (every recorded step, scene
+/// frame and `CHECK_EVERY` steps), the recorded step to the sinks at the
+/// recording interval, the scene at its rate.
+struct StepFeed<'a> {
+    scenario: &'a Scenario,
+    opts: &'a RunOptions<'a>,
+    layout: TrafficLayout,
+    points: Vec<PointValues>,
+    every: u64,
+    clock: SceneClock,
+    /// One integer compare per step between scene frames.
+    next_scene: u64,
+}
+
+impl<'a> StepFeed<'a> {
+    fn new(scenario: &'a Scenario, opts: &'a RunOptions<'a>, with_scene: bool) -> Self {
+        let clock = SceneClock {
+            steps_per_frame: 1.0 / (opts.scene_rate * scenario.dt),
+            frames: 0,
+        };
+        let next_scene = if with_scene {
+            clock.next_step()
+        } else {
+            u64::MAX
+        };
+        Self {
+            scenario,
+            opts,
+            layout: TrafficLayout::new(&scenario.model.problem.traffic),
+            points: vec![(0.0, 0.0, 0.0); scenario.model.probes.len()],
+            every: scenario.record_every.max(1),
+            clock,
+            next_scene,
+        }
+    }
+
+    /// Hands on step `k` (state `snap`, `sane` if the stepped state is
+    /// finite); `Some(end)` when the run must stop there.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        k: u64,
+        snap: &Snapshot,
+        sane: bool,
+        probe: ProbeValues,
+        iterations: Option<IterationStats>,
+        sinks: &mut Sinks,
+        scene: Option<&mut Scene>,
+        bar: Option<&indicatif::ProgressBar>,
+    ) -> Result<Option<End>, RunError> {
+        let scenario = self.scenario;
+        let record = k.is_multiple_of(self.every) || k == scenario.steps;
+        let frame = k >= self.next_scene;
+        if record || frame || k.is_multiple_of(CHECK_EVERY) {
+            if !sane {
+                let e = SolverError::Diverged {
+                    step: k,
+                    time: snap.time,
+                };
+                return Ok(Some(End::Failed(e)));
+            }
+            if self
+                .opts
+                .interrupt
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+            {
+                return Ok(Some(End::Interrupted { time: snap.time }));
+            }
+            if let Some(bar) = bar {
+                bar.set_position(k);
+            }
+        }
+        if record {
+            for (value, p) in self.points.iter_mut().zip(&scenario.model.probes) {
+                *value = p.dynamic(snap);
+            }
+            sinks.step(&StepRecord {
+                step: k,
+                values: StepValues {
+                    snap,
+                    probe,
+                    points: &self.points,
+                    traffic: &scenario.model.problem.traffic,
+                    layout: &self.layout,
+                },
+                iterations,
+            })?;
+        }
+        if let (true, Some(scene)) = (frame, scene) {
+            scene.update(snap);
+            sinks.scene(&SceneFrame {
+                step: k,
+                time: snap.time,
+                update: scene.scene_update(),
+                transforms: scene.transforms(),
+            })?;
+            self.clock.frames += 1;
+            self.next_scene = self.clock.next_step().max(k + 1);
+        }
+        Ok(None)
+    }
+}
+
 /// The figures tracked on every step.
 #[derive(Default)]
 struct Tracked {
@@ -343,21 +450,8 @@ fn drive(
     tracked: &mut Tracked,
     bar: Option<&indicatif::ProgressBar>,
 ) -> Result<(u64, End), RunError> {
-    let problem = &scenario.model.problem;
     let probe = &scenario.model.probe;
-    let layout = TrafficLayout::new(&problem.traffic);
-    let mut points: Vec<PointValues> = vec![(0.0, 0.0, 0.0); scenario.model.probes.len()];
-    let every = scenario.record_every.max(1);
-    let mut clock = SceneClock {
-        steps_per_frame: 1.0 / (opts.scene_rate * scenario.dt),
-        frames: 0,
-    };
-    // One integer compare per step between scene frames.
-    let mut next_scene = if scene.is_some() {
-        clock.next_step()
-    } else {
-        u64::MAX
-    };
+    let mut feed = StepFeed::new(scenario, opts, scene.is_some());
     for k in 0..=scenario.steps {
         if let Err(e) = stepper.advance() {
             return Ok((k, End::Failed(e)));
@@ -368,59 +462,24 @@ fn drive(
         tracked.peaks.update(snap.time, w, w_static);
         tracked.extremes.update(w_ddot, &snap.contact_force);
         tracked.events.update(snap);
-        let record = k % every == 0 || k == scenario.steps;
-        let frame = k >= next_scene;
-        if record || frame || k % CHECK_EVERY == 0 {
-            if !snap.is_sane() {
-                let e = SolverError::Diverged {
-                    step: k,
-                    time: snap.time,
-                };
-                return Ok((k, End::Failed(e)));
-            }
-            if opts
-                .interrupt
-                .as_ref()
-                .is_some_and(|f| f.load(Ordering::Relaxed))
-            {
-                return Ok((k, End::Interrupted { time: snap.time }));
-            }
-            if let Some(bar) = bar {
-                bar.set_position(k);
-            }
-        }
-        if record {
-            for (value, p) in points.iter_mut().zip(&scenario.model.probes) {
-                *value = p.dynamic(snap);
-            }
-            let probe = ProbeValues {
-                w,
-                w_dot,
-                w_ddot,
-                w_static,
-            };
-            sinks.step(&StepRecord {
-                step: k,
-                values: StepValues {
-                    snap,
-                    probe,
-                    points: &points,
-                    traffic: &problem.traffic,
-                    layout: &layout,
-                },
-                iterations: stepper.iteration_stats(),
-            })?;
-        }
-        if let (true, Some(scene)) = (frame, scene.as_deref_mut()) {
-            scene.update(snap);
-            sinks.scene(&SceneFrame {
-                step: k,
-                time: snap.time,
-                update: scene.scene_update(),
-                transforms: scene.transforms(),
-            })?;
-            clock.frames += 1;
-            next_scene = clock.next_step().max(k + 1);
+        let values = ProbeValues {
+            w,
+            w_dot,
+            w_ddot,
+            w_static,
+        };
+        let fed = feed.step(
+            k,
+            snap,
+            snap.is_sane(),
+            values,
+            stepper.iteration_stats(),
+            sinks,
+            scene.as_deref_mut(),
+            bar,
+        )?;
+        if let Some(end) = fed {
+            return Ok((k, end));
         }
     }
     Ok((scenario.steps, End::Completed))

@@ -181,19 +181,8 @@ pub(super) fn drive_traffic(
 ) -> Result<(u64, End), RunError> {
     let problem = &scenario.model.problem;
     let probe = &scenario.model.probe;
-    let layout = TrafficLayout::new(&problem.traffic);
     let first = first_contacts(problem);
-    let mut points: Vec<PointValues> = vec![(0.0, 0.0, 0.0); scenario.model.probes.len()];
-    let every = scenario.record_every.max(1);
-    let mut clock = SceneClock {
-        steps_per_frame: 1.0 / (opts.scene_rate * scenario.dt),
-        frames: 0,
-    };
-    let mut next_scene = if scene.is_some() {
-        clock.next_step()
-    } else {
-        u64::MAX
-    };
+    let mut feed = StepFeed::new(scenario, opts, scene.is_some());
     let mut stop: Option<Result<(u64, End), RunError>> = None;
     let builder: &BuildStepper<'_> = &|p, k| active_stepper(scenario, p, k);
     let result = step_active(
@@ -211,69 +200,33 @@ pub(super) fn drive_traffic(
             tracked.extremes.update(w_ddot, &view.active.contact_force);
             tracked.events.update(snap);
             tracked.maxima.update(w, view, &first);
-            let record = k % every == 0 || k == scenario.steps;
-            let frame = k >= next_scene;
-            if record || frame || k % CHECK_EVERY == 0 {
-                if !view.active.is_sane() {
-                    let e = SolverError::Diverged {
-                        step: k,
-                        time: snap.time,
-                    };
-                    stop = Some(Ok((k, End::Failed(e))));
-                    return ControlFlow::Break(());
+            let values = ProbeValues {
+                w,
+                w_dot,
+                w_ddot,
+                w_static,
+            };
+            let fed = feed.step(
+                k,
+                snap,
+                view.active.is_sane(),
+                values,
+                view.iterations,
+                sinks,
+                scene.as_deref_mut(),
+                bar,
+            );
+            match fed {
+                Ok(None) => ControlFlow::Continue(()),
+                Ok(Some(end)) => {
+                    stop = Some(Ok((k, end)));
+                    ControlFlow::Break(())
                 }
-                if opts
-                    .interrupt
-                    .as_ref()
-                    .is_some_and(|f| f.load(Ordering::Relaxed))
-                {
-                    stop = Some(Ok((k, End::Interrupted { time: snap.time })));
-                    return ControlFlow::Break(());
-                }
-                if let Some(bar) = bar {
-                    bar.set_position(k);
-                }
-            }
-            if record {
-                for (value, p) in points.iter_mut().zip(&scenario.model.probes) {
-                    *value = p.dynamic(snap);
-                }
-                let probe = ProbeValues {
-                    w,
-                    w_dot,
-                    w_ddot,
-                    w_static,
-                };
-                if let Err(e) = sinks.step(&StepRecord {
-                    step: k,
-                    values: StepValues {
-                        snap,
-                        probe,
-                        points: &points,
-                        traffic: &problem.traffic,
-                        layout: &layout,
-                    },
-                    iterations: view.iterations,
-                }) {
-                    stop = Some(Err(e.into()));
-                    return ControlFlow::Break(());
+                Err(e) => {
+                    stop = Some(Err(e));
+                    ControlFlow::Break(())
                 }
             }
-            if let (true, Some(scene)) = (frame, scene.as_deref_mut()) {
-                scene.update(snap);
-                if let Err(e) = sinks.scene(&SceneFrame {
-                    step: k,
-                    time: snap.time,
-                    update: scene.scene_update(),
-                    transforms: scene.transforms(),
-                }) {
-                    stop = Some(Err(e.into()));
-                    return ControlFlow::Break(());
-                }
-                clock.frames += 1;
-                next_scene = clock.next_step().max(k + 1);
-            }
-            ControlFlow::Continue(())
         },
     );
     match (result, stop) {
