@@ -15,6 +15,16 @@
 //! - it touches again when the road reaches that end, δ ≥ e: the gap
 //!   e − δ has closed.
 //!
+//! The explicit `coupled` step knows each compression δ before it solves, so
+//! it decides gaps at the step's start and releases tensile contacts after a
+//! trial ([`ContactState::close_gaps`], [`ContactState::release_tensile`]).
+//! The implicit and uncoupled steps solve for the state at the step's end, so
+//! they decide on that state: an active-set loop ([`ContactState::settle`])
+//! that releases tensile contacts and restores those whose gap closed until
+//! the set is consistent, and a contact released within a step is not
+//! restored in it (which bounds the loop: each contact changes at most
+//! twice per step).
+//!
 //! The steppers own the solve; this module owns the per-contact state and the
 //! decisions, so each stepper needs only a few hooks. Nothing here allocates
 //! after `ContactState::new`.
@@ -42,6 +52,17 @@ pub struct ContactState {
     free_end: Vec<f64>,
     /// Per contact: the end's decay over one step, exp(−k_t Δt / c_t) [-].
     decay: Vec<f64>,
+    /// Per contact: active at the start of the step being settled.
+    active_at_start: Vec<bool>,
+    /// Per contact: released during the step being settled.
+    released: Vec<bool>,
+}
+
+/// Most solves an end-of-step active-set loop may take, nt + 2: the set is
+/// consistent after one solve unless contacts change, and every change
+/// within a step is one of at most two per contact.
+pub fn active_set_solve_limit(contacts: usize) -> u32 {
+    contacts as u32 + 2
 }
 
 impl ContactState {
@@ -67,6 +88,8 @@ impl ContactState {
             any: unilateral.iter().any(|&u| u),
             active: vec![true; unilateral.len()],
             free_end: vec![0.0; unilateral.len()],
+            active_at_start: vec![true; unilateral.len()],
+            released: vec![false; unilateral.len()],
             unilateral,
             decay,
         }
@@ -127,6 +150,54 @@ impl ContactState {
         }
     }
 
+    /// Start of a step decided on its end state (implicit and uncoupled
+    /// methods): the separated free ends relax to tₙ₊₁ and the step's
+    /// active-set bookkeeping starts.
+    pub fn begin_step(&mut self) {
+        self.relax();
+        self.active_at_start.copy_from_slice(&self.active);
+        self.released.fill(false);
+    }
+
+    /// One decision of the end-of-step active-set loop on a trial state at
+    /// tₙ₊₁ (`force`, `compression` = δₙ₊₁ per contact; `start` = δₙ):
+    /// an active unilateral contact whose trial force is tensile separates
+    /// (its free end, at δₙ when the step began in contact, relaxed over the
+    /// step); a separated one whose gap has closed, δₙ₊₁ ≥ e, touches again
+    /// unless it was released within this step. Returns the last contact
+    /// that changed (the trial must then be solved again), `None` when the
+    /// set is consistent with the trial.
+    pub fn settle(&mut self, force: &[f64], compression: &[f64], start: &[f64]) -> Option<usize> {
+        let mut changed = None;
+        for ci in 0..self.active.len() {
+            if !self.unilateral[ci] {
+                continue;
+            }
+            if self.active[ci] && force[ci] < 0.0 {
+                self.active[ci] = false;
+                self.released[ci] = true;
+                if self.active_at_start[ci] {
+                    self.free_end[ci] = start[ci] * self.decay[ci];
+                }
+                changed = Some(ci);
+            } else if !self.active[ci] && !self.released[ci] && compression[ci] >= self.free_end[ci]
+            {
+                self.active[ci] = true;
+                changed = Some(ci);
+            }
+        }
+        changed
+    }
+
+    /// Separates unilateral contact `ci` at once with its free end at the
+    /// unloaded length (a wheel released above the road).
+    pub fn separate(&mut self, ci: usize) {
+        if self.unilateral[ci] {
+            self.active[ci] = false;
+            self.free_end[ci] = 0.0;
+        }
+    }
+
     /// Records `in_contact` and the gap e − δ of every contact into `snap`
     /// (`compression[ci]` = δ at the snapshot's time), and zeroes the force of
     /// the separated ones.
@@ -161,26 +232,4 @@ pub(crate) fn bilateral_gaps_into(contacts: &[ContactRef], snap: &mut Snapshot) 
             0.0
         };
     }
-}
-
-/// Refuses a problem with unilateral contacts for a method whose solve keeps
-/// every tyre in its matrices (the implicit and uncoupled methods): running
-/// it bilateral instead would silently answer another question.
-pub(crate) fn require_bilateral(
-    problem: &Problem,
-    method: &'static str,
-) -> Result<(), crate::solver::SolverError> {
-    let unilateral = problem
-        .traffic
-        .iter()
-        .any(|run| run.vehicle.contact == ContactModel::Unilateral);
-    if unilateral {
-        return Err(crate::solver::SolverError::Unsupported {
-            method,
-            reason: "vehicles with contact = \"unilateral\" need solver.method = \"coupled\" \
-                     (this method keeps every tyre in contact); use the coupled method or \
-                     set contact = \"bilateral\"",
-        });
-    }
-    Ok(())
 }

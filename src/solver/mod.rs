@@ -61,6 +61,25 @@ pub enum SolverError {
         /// The tolerance it had to meet [-].
         tol: f64,
     },
+    /// The active-set loop of an implicit or uncoupled step under unilateral
+    /// contact found no consistent set of touching wheels.
+    #[error(
+        "the unilateral contacts did not settle at step {step} (t = {time:.6} s): vehicle \
+         {vehicle} wheel {wheel} still changed between touching and separated after \
+         {solves} solve(s); reduce solver.dt, or use solver.method = \"coupled\""
+    )]
+    ContactCycle {
+        /// Step index of the time that could not be reached (t = step · dt).
+        step: u64,
+        /// Simulated time of that step \[s\].
+        time: f64,
+        /// Vehicle index in the traffic.
+        vehicle: usize,
+        /// Contact index within the vehicle.
+        wheel: usize,
+        /// Solves taken \[1\].
+        solves: u32,
+    },
     /// The method needs data the problem does not carry.
     #[error("method `{method}` cannot run this problem: {reason}")]
     Unsupported {
@@ -104,8 +123,7 @@ impl Stepper for coupled::CoupledStepper<'_> {
 
 impl Stepper for implicit::ImplicitStepper<'_> {
     fn advance(&mut self) -> Result<(), SolverError> {
-        self.step();
-        Ok(())
+        self.try_step()
     }
     fn snapshot(&self) -> &problem::Snapshot {
         implicit::ImplicitStepper::snapshot(self)

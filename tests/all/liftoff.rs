@@ -11,19 +11,19 @@ use vbi::config::Scenario;
 use vbi::model::roughness::{RoughnessProfile, RoughnessSeries};
 use vbi::solver::coupled::CoupledStepper;
 
-const G: f64 = 9.81;
+pub(super) const G: f64 = 9.81;
 /// The sprung mass: m [kg], k_t [N/m], c_t [N s/m] (ζ = 0.1, f_n = 3.18 Hz).
-const M: f64 = 500.0;
-const KT: f64 = 2.0e5;
-const CT: f64 = 2.0e3;
+pub(super) const M: f64 = 500.0;
+pub(super) const KT: f64 = 2.0e5;
+pub(super) const CT: f64 = 2.0e3;
 /// The road: wavelength λ [m] at speed v [m/s] (5 Hz excitation).
-const LAMBDA: f64 = 2.0;
-const SPEED: f64 = 10.0;
-const DT: f64 = 1.0e-3;
+pub(super) const LAMBDA: f64 = 2.0;
+pub(super) const SPEED: f64 = 10.0;
+pub(super) const DT: f64 = 1.0e-3;
 
 /// A one-dof mass on a tyre riding the rigid approach of a short beam (it
 /// never reaches the deck during the steps taken, so the road is rigid).
-fn sprung_mass_config(contact: &str, ct: f64) -> String {
+pub(super) fn sprung_mass_config(contact: &str, ct: f64) -> String {
     format!(
         r#"
 name = "liftoff-sprung-mass"
@@ -56,22 +56,24 @@ dt = {DT}
     )
 }
 
-fn scenario_from(test: &str, text: &str) -> Scenario {
+pub(super) fn scenario_from(test: &str, text: &str) -> Scenario {
     let dir = common::scratch(test);
     let path = common::write_config(&dir, "case.toml", text);
     let loaded = vbi::config::load(&path, &[]).expect("load");
     vbi::config::build_scenario(&loaded).expect("scenario")
 }
 
-/// One step of the sprung mass: t [s], F [N], z [m], z̈ [m/s²], in contact, gap [m].
+/// One step of the sprung mass: t [s], F [N], z [m], ż [m/s], z̈ [m/s²], in
+/// contact, gap [m].
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Sample {
-    t: f64,
-    force: f64,
-    z: f64,
-    z_ddot: f64,
-    in_contact: bool,
-    gap: f64,
+pub(super) struct Sample {
+    pub t: f64,
+    pub force: f64,
+    pub z: f64,
+    pub z_dot: f64,
+    pub z_ddot: f64,
+    pub in_contact: bool,
+    pub gap: f64,
 }
 
 /// `steps` steps of the sprung mass on r = A sin 2πx/λ.
@@ -89,6 +91,7 @@ fn ride(test: &str, contact: &str, amplitude: f64, steps: usize) -> Vec<Sample> 
                 t: s.time,
                 force: s.contact_force[0],
                 z: s.z[0],
+                z_dot: s.z_dot[0],
                 z_ddot: s.z_ddot[0],
                 in_contact: s.in_contact[0],
                 gap: s.gap[0],
@@ -100,7 +103,7 @@ fn ride(test: &str, contact: &str, amplitude: f64, steps: usize) -> Vec<Sample> 
 /// Closed form: |H| of the base-excited mass, z = H r, at ω = 2πv/λ, and the
 /// steady-state dynamic force amplitude per unit road amplitude,
 /// F_a / A = m ω² |H| (the dynamic force is m z̈).
-fn force_per_amplitude() -> f64 {
+pub(super) fn force_per_amplitude() -> f64 {
     let w = 2.0 * PI * SPEED / LAMBDA;
     let h2 = (KT * KT + (CT * w).powi(2)) / ((KT - M * w * w).powi(2) + (CT * w).powi(2));
     M * w * w * h2.sqrt()
@@ -108,11 +111,11 @@ fn force_per_amplitude() -> f64 {
 
 /// Steady state: the last 2 s (10 road periods; the transient decays as
 /// e^(−ζω_n t) = e^(−2t), so after 8 s it is e^(−16) of its start).
-fn steady(h: &[Sample]) -> &[Sample] {
+pub(super) fn steady(h: &[Sample]) -> &[Sample] {
     &h[h.len() - 2000..]
 }
 
-const STEPS: usize = 10_000;
+pub(super) const STEPS: usize = 10_000;
 
 #[test]
 fn bilateral_force_amplitude_and_liftoff_threshold_match_the_closed_form() {
@@ -228,7 +231,7 @@ fn airborne_phases_are_ballistic_and_the_impulse_balances() {
 /// z = R cos(ωt + φ) − δ_s ≤ 0 (δ_s = mg/k_t, ω² = k_t/m, tan φ = v/(ω δ_s)),
 /// i.e. for t_c = (2π − 2φ)/ω, and leaves with speed v: the rebound rises
 /// back to h (the contact is elastic).
-fn drop_closed_form(h: f64) -> (f64, f64) {
+pub(super) fn drop_closed_form(h: f64) -> (f64, f64) {
     let w = (KT / M).sqrt();
     let ds = M * G / KT;
     let v = (2.0 * G * h).sqrt();
@@ -298,7 +301,7 @@ fn drop_test_matches_the_closed_form_of_the_linear_tyre() {
 
 /// A run stepped by its method: the probe's deflection every step, and the
 /// separation events (time [s], vehicle-flat contact, x [m]).
-fn history(scenario: &Scenario) -> (Vec<f64>, Vec<(f64, usize, f64)>) {
+pub(super) fn history(scenario: &Scenario) -> (Vec<f64>, Vec<(f64, usize, f64)>) {
     let mut stepper = vbi::run::stepper_for(scenario).expect("stepper");
     let nt = scenario.model.problem.contact_count();
     let mut touching = vec![true; nt];
@@ -319,7 +322,7 @@ fn history(scenario: &Scenario) -> (Vec<f64>, Vec<(f64, usize, f64)>) {
 
 /// Δt study: max |w_Δt − w_ref| over the coarse grid for Δt = dt0/2^k
 /// (k = 0…3) against dt0/32; returns the errors and observed orders.
-fn convergence(name: &str, extra: &[&str], dt0: f64) -> (Vec<f64>, Vec<f64>) {
+pub(super) fn convergence(name: &str, extra: &[&str], dt0: f64) -> (Vec<f64>, Vec<f64>) {
     let run = |dt: f64| {
         let mut o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
         o.push(format!("solver.dt={dt:e}"));
@@ -484,23 +487,6 @@ fn contact_key_errors_name_the_key_and_the_fix() {
     let err = common::stderr(&o);
     assert!(err.contains("vehicles.0.contact"), "{err}");
     assert!(err.contains("`bilateral` or `unilateral`"), "{err}");
-    let o = common::vbi(
-        &[
-            "run",
-            config,
-            "-o",
-            "y.mcap",
-            "--set",
-            "solver.method=\"uncoupled-modal\"",
-        ],
-        &dir,
-    );
-    assert_eq!(o.status.code(), Some(2));
-    let err = common::stderr(&o);
-    assert!(
-        err.contains("contact = \"unilateral\" need solver.method = \"coupled\""),
-        "{err}"
-    );
 }
 
 #[test]

@@ -24,6 +24,7 @@ mod gate;
 mod golden;
 mod implicit;
 mod liftoff;
+mod liftoff_methods;
 mod moving_force;
 mod multispan;
 mod no_alloc;

@@ -72,6 +72,7 @@
 pub mod time_step;
 
 use crate::model::ShapeSample;
+use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::dense::{dot, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
@@ -147,6 +148,22 @@ pub struct ImplicitStepper<'a> {
     vehicles: Vec<VehicleBlock>,
     /// Indices of the tyre contacts: the columns of G and U.
     tyres: Vec<usize>,
+    /// Positions in `tyres` of the contacts in this solve's update (all of
+    /// them unless a unilateral tyre has separated).
+    woodbury: Vec<usize>,
+    /// Which contacts touch the deck (docs/liftoff.md).
+    contact: ContactState,
+    /// Per contact: compression δ = w + r − u of the state held and of the
+    /// step's trial [m] (unilateral runs).
+    compression_held: Vec<f64>,
+    compression: Vec<f64>,
+    /// The step's right-hand side before the contact terms, and d*, v*: an
+    /// active-set change solves the step again from them (unilateral runs).
+    rhs_base: Vec<f64>,
+    d_star: Vec<f64>,
+    v_star: Vec<f64>,
+    /// Per vehicle: M_v⁻¹, row-major.
+    mass_inv: Vec<Vec<f64>>,
     /// Per tyre: B_v⁻¹ ℓ (its vehicle's dofs), constant.
     binv_ell: Vec<Vec<f64>>,
     /// m×m: ℓ_aᵀ B_v⁻¹ ℓ_b for tyres on the same vehicle, else 0; constant.
@@ -209,7 +226,6 @@ impl<'a> ImplicitStepper<'a> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SolverError::TimeStep { dt });
         }
-        crate::solver::contact::require_bilateral(problem, "coupled-implicit")?;
         let params = AlphaParameters::for_rho_inf(rho_inf).ok_or(SolverError::Unsupported {
             method: "coupled-implicit",
             reason: "solver.rho_inf must be in [0, 1]",
@@ -294,6 +310,9 @@ impl<'a> ImplicitStepper<'a> {
             })
             .collect::<Result<_, _>>()?;
         let max_ndv = vehicles.iter().map(|v| v.ndv).max().unwrap_or(0);
+        let contact = ContactState::new(problem, &contacts, dt);
+        // The restart buffers are sized only when a tyre may separate.
+        let restart = if contact.any_unilateral() { n } else { 0 };
         let mut stepper = Self {
             problem,
             dt,
@@ -306,6 +325,14 @@ impl<'a> ImplicitStepper<'a> {
             b_inv_modal,
             vehicles,
             tyres,
+            woodbury: (0..m).collect(),
+            contact,
+            compression_held: vec![0.0; nt],
+            compression: vec![0.0; nt],
+            rhs_base: vec![0.0; restart],
+            d_star: vec![0.0; restart],
+            v_star: vec![0.0; restart],
+            mass_inv,
             binv_ell,
             ell_binv_ell,
             p,
@@ -332,14 +359,13 @@ impl<'a> ImplicitStepper<'a> {
             started: false,
             snapshot: Snapshot::for_problem(problem),
         };
-        stepper.initialise(&mass_inv);
+        stepper.initialise();
         Ok(stepper)
     }
 
     /// δ₀ from static equilibrium on the road, δ̇₀ = 0, a₀ = −M⁻¹N(0, δ₀, 0).
-    fn initialise(&mut self, mass_inv: &[Vec<f64>]) {
+    fn initialise(&mut self) {
         self.update_contacts(self.step as f64 * self.dt);
-        let r = self.r;
         let mut road = Vec::new();
         for (vi, run) in self.problem.traffic.iter().enumerate() {
             road.clear();
@@ -354,6 +380,13 @@ impl<'a> ImplicitStepper<'a> {
             let off = self.vehicles[vi].offset;
             self.d[off..off + z.len()].copy_from_slice(z.as_slice());
         }
+        self.consistent_acceleration();
+    }
+
+    /// a = −M⁻¹N(t, d, v) at the state and contact data held (and Nₙ, the
+    /// forces, the snapshot with them).
+    fn consistent_acceleration(&mut self) {
+        let r = self.r;
         let mut res = std::mem::take(&mut self.n_prev);
         let mut force = std::mem::take(&mut self.force);
         let mut deck_w = std::mem::take(&mut self.deck_w);
@@ -362,13 +395,68 @@ impl<'a> ImplicitStepper<'a> {
         for j in 0..r {
             self.a[j] = -res[j];
         }
-        for (vb, minv) in self.vehicles.iter().zip(mass_inv) {
+        for (vb, minv) in self.vehicles.iter().zip(&self.mass_inv) {
             let (o, k) = (vb.offset, vb.ndv);
+            self.a[o..o + k].fill(0.0);
             mat_vec_add(minv, &res[o..o + k], &mut self.a[o..o + k], -1.0);
         }
         self.n_prev = res;
         self.force = force;
+        if self.contact.any_unilateral() {
+            self.compression_into_held();
+        }
         self.fill_snapshot();
+    }
+
+    /// Lifts vehicle `vehicle` by `height` [m] (every translational dof,
+    /// those gravity acts on) and releases it at rest above the road: its
+    /// unilateral tyres separate at once (free ends unloaded) and the
+    /// acceleration is the consistent one without them (−g for a rigid
+    /// body). The drop test of docs/liftoff.md. Call before the first
+    /// [`Self::step`].
+    pub fn release_vehicle(&mut self, vehicle: usize, height: f64) {
+        let vb = &self.vehicles[vehicle];
+        for k in 0..vb.ndv {
+            if vb.gravity[k] != 0.0 {
+                self.d[vb.offset + k] += height;
+            }
+        }
+        for ci in 0..self.contacts.len() {
+            if self.contacts[ci].vehicle == vehicle {
+                self.contact.separate(ci);
+            }
+        }
+        self.consistent_acceleration();
+    }
+
+    /// Compression δ = w + r − u of every tyre at the state held, into
+    /// `compression_held` (`deck_w` current).
+    fn compression_into_held(&mut self) {
+        Self::compression_of(
+            &self.contacts,
+            &self.deck_w,
+            &self.road,
+            &self.d[self.r..],
+            &mut self.compression_held,
+        );
+    }
+
+    /// δ = w + r − ℓᵀZ per tyre contact (0 for a force contact).
+    fn compression_of(
+        contacts: &[ContactRef],
+        deck_w: &[f64],
+        road: &[f64],
+        z: &[f64],
+        out: &mut [f64],
+    ) {
+        for (ci, c) in contacts.iter().enumerate() {
+            out[ci] = if c.is_tyre {
+                let o = c.dof_offset;
+                deck_w[ci] + road[ci] - dot(&c.ell, &z[o..o + c.ndv])
+            } else {
+                0.0
+            };
+        }
     }
 
     /// Contact positions, ψ, ∂ψ/∂x and roughness at time t.
@@ -410,7 +498,9 @@ impl<'a> ImplicitStepper<'a> {
                 slope += q * dj;
             }
             deck_w[ci] = w;
-            force[ci] = if c.is_tyre {
+            force[ci] = if !self.contact.is_active(ci) {
+                0.0
+            } else if c.is_tyre {
                 let o = r + c.dof_offset;
                 let u = dot(&c.ell, &d[o..o + c.ndv]);
                 let u_dot = dot(&c.ell, &v[o..o + c.ndv]);
@@ -478,11 +568,26 @@ impl<'a> ImplicitStepper<'a> {
 
     /// The first call hands out the initial state (t = 0); every later call
     /// advances from tₙ to tₙ₊₁ and fills [`Self::snapshot`] with the state at
-    /// tₙ₊₁. Allocates nothing.
+    /// tₙ₊₁. Allocates nothing. Panics where [`Self::try_step`] fails (only
+    /// with unilateral contacts: bilateral steps cannot fail).
     pub fn step(&mut self) {
+        if let Err(e) = self.try_step() {
+            panic!("{e}");
+        }
+    }
+
+    /// [`Self::step`], failing when the unilateral contacts find no
+    /// consistent active set within [`active_set_solve_limit`] solves.
+    ///
+    /// Under unilateral contact the step is an active-set loop on the state
+    /// at tₙ₊₁ (docs/liftoff.md): solve with the current active contacts;
+    /// release those whose force came out tensile and restore those whose
+    /// gap closed ([`ContactState::settle`]); solve the step again from the
+    /// same predictor until nothing changes.
+    pub fn try_step(&mut self) -> Result<(), SolverError> {
         if !self.started {
             self.started = true;
-            return;
+            return Ok(());
         }
         let (r, n, h) = (self.r, self.n, self.dt);
         let AlphaParameters {
@@ -516,6 +621,73 @@ impl<'a> ImplicitStepper<'a> {
             self.v[i] += cv * self.a[i];
         }
         self.update_contacts(t1);
+        let unilateral = self.contact.any_unilateral();
+        if unilateral {
+            self.rhs_base.copy_from_slice(&self.rhs);
+            self.d_star.copy_from_slice(&self.d);
+            self.v_star.copy_from_slice(&self.v);
+            self.contact.begin_step();
+        }
+        let limit = active_set_solve_limit(self.contacts.len());
+        let mut solves = 0;
+        loop {
+            solves += 1;
+            self.solve_from_predictor();
+            if !unilateral {
+                break;
+            }
+            Self::compression_of(
+                &self.contacts,
+                &self.deck_w,
+                &self.road,
+                &self.d[r..],
+                &mut self.compression,
+            );
+            let Some(ci) =
+                self.contact
+                    .settle(&self.force, &self.compression, &self.compression_held)
+            else {
+                break;
+            };
+            if solves >= limit {
+                let c = &self.contacts[ci];
+                return Err(SolverError::ContactCycle {
+                    step: self.step + 1,
+                    time: t1,
+                    vehicle: c.vehicle,
+                    wheel: c.local,
+                    solves,
+                });
+            }
+            self.rhs.copy_from_slice(&self.rhs_base);
+            self.d.copy_from_slice(&self.d_star);
+            self.v.copy_from_slice(&self.v_star);
+        }
+        if unilateral {
+            self.compression_held.copy_from_slice(&self.compression);
+        }
+        self.step += 1;
+        self.fill_snapshot();
+        Ok(())
+    }
+
+    /// The step's solve from the predictor held in `d`, `v` and the
+    /// right-hand side so far in `rhs`, with the active contacts: leaves
+    /// aₙ₊₁, dₙ₊₁, vₙ₊₁, the forces fₙ₊₁, wₙ₊₁ and Nₙ₊₁ (α_f ≠ 0) behind.
+    fn solve_from_predictor(&mut self) {
+        let (r, n, h) = (self.r, self.n, self.dt);
+        let AlphaParameters {
+            alpha_f,
+            beta,
+            gamma,
+            ..
+        } = self.params;
+        self.woodbury.clear();
+        for (a, &ca) in self.tyres.iter().enumerate() {
+            if self.contact.is_active(ca) {
+                self.woodbury.push(a);
+            }
+        }
         // rhs −= (1−α_f) N(tₙ₊₁, d*, v*); `n_prev` is scratch here, `force`
         // and `deck_w` hold f* and w* at the predictor.
         let mut res = std::mem::take(&mut self.n_prev);
@@ -542,8 +714,8 @@ impl<'a> ImplicitStepper<'a> {
         } else {
             // N is affine: fₙ₊₁ − f* = uᵀaₙ₊₁ = λ' (the solved Woodbury
             // multipliers, module docs), no second force evaluation.
-            for (a, &ca) in self.tyres.iter().enumerate() {
-                force[ca] += self.lambda[a];
+            for (a, &pa) in self.woodbury.iter().enumerate() {
+                force[self.tyres[pa]] += self.lambda[a];
             }
             for ci in 0..self.contacts.len() {
                 deck_w[ci] = dot(&self.psi[ci * r..(ci + 1) * r], &self.d[..r]);
@@ -552,8 +724,6 @@ impl<'a> ImplicitStepper<'a> {
         self.n_prev = res;
         self.force = force;
         self.deck_w = deck_w;
-        self.step += 1;
-        self.fill_snapshot();
     }
 
     /// rhs ← A⁻¹ rhs by Woodbury (module docs): u = B⁻¹ rhs, then
@@ -571,11 +741,15 @@ impl<'a> ImplicitStepper<'a> {
             out.fill(0.0);
             mat_vec_add(&vb.b_inv, tmp, out, 1.0);
         }
-        let m = self.tyres.len();
+        // The update holds the active tyres (`woodbury`, all of them unless
+        // some separated), compact index a at tyre position pa; `p`,
+        // `binv_ell` and `ell_binv_ell` (stride m_all) are per tyre.
+        let (m, m_all) = (self.woodbury.len(), self.tyres.len());
         if m == 0 {
             return;
         }
-        for (b, &cb) in self.tyres.iter().enumerate() {
+        for (b, &pb) in self.woodbury.iter().enumerate() {
+            let cb = self.tyres[pb];
             let psi = &self.psi[cb * r..(cb + 1) * r];
             let w = &mut self.wr[b * r..(b + 1) * r];
             for j in 0..r {
@@ -584,10 +758,11 @@ impl<'a> ImplicitStepper<'a> {
         }
         // uₐ = pₐ ĝₐ with ĝₐ = (ψₐ + σₐ ∂ψₐ/∂x, −ℓₐ), σₐ = sₐ/pₐ: one pass
         // over the modes per pair instead of two.
-        for (a, &ca) in self.tyres.iter().enumerate() {
-            let pa = self.p[a];
-            let sa = self.s_per_speed[a] * self.vehicles[self.contacts[ca].vehicle].velocity;
-            let sigma = if pa != 0.0 { sa / pa } else { 0.0 };
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let ca = self.tyres[pa];
+            let p = self.p[pa];
+            let sa = self.s_per_speed[pa] * self.vehicles[self.contacts[ca].vehicle].velocity;
+            let sigma = if p != 0.0 { sa / p } else { 0.0 };
             let psi_a = &self.psi[ca * r..(ca + 1) * r];
             let dpsi_a = &self.dpsi[ca * r..(ca + 1) * r];
             let hat = &mut self.psi_hat[a * r..(a + 1) * r];
@@ -595,18 +770,19 @@ impl<'a> ImplicitStepper<'a> {
                 *h = x + sigma * y;
             }
         }
-        for (a, &ca) in self.tyres.iter().enumerate() {
-            let pa = self.p[a];
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let ca = self.tyres[pa];
+            let p = self.p[pa];
             let hat = &self.psi_hat[a * r..(a + 1) * r];
-            for b in 0..m {
+            for (b, &pb) in self.woodbury.iter().enumerate() {
                 let w = &self.wr[b * r..(b + 1) * r];
-                let v = pa * (dot(hat, w) + self.ell_binv_ell[a * m + b]);
+                let v = p * (dot(hat, w) + self.ell_binv_ell[pa * m_all + pb]);
                 self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
             }
             let c = &self.contacts[ca];
             let o = r + c.dof_offset;
             let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
-            self.lambda[a] = pa * (dot(hat, &self.rhs[..r]) - lu);
+            self.lambda[a] = p * (dot(hat, &self.rhs[..r]) - lu);
         }
         // S = I + UᵀB⁻¹G is nonsingular whenever A is (det A = det B · det S);
         // a zero pivot can only come from non-physical input and surfaces as a
@@ -614,16 +790,17 @@ impl<'a> ImplicitStepper<'a> {
         if lu_in_place(&mut self.s, &mut self.pivots, m) {
             lu_solve(&self.s, &self.pivots, &mut self.lambda, m);
         } else {
-            self.lambda.fill(f64::NAN);
+            self.lambda[..m].fill(f64::NAN);
         }
-        for (b, &cb) in self.tyres.iter().enumerate() {
+        for (b, &pb) in self.woodbury.iter().enumerate() {
+            let cb = self.tyres[pb];
             let lb = self.lambda[b];
             let w = &self.wr[b * r..(b + 1) * r];
             for j in 0..r {
                 self.rhs[j] -= lb * w[j];
             }
             let o = r + self.contacts[cb].dof_offset;
-            for (k, x) in self.binv_ell[b].iter().enumerate() {
+            for (k, x) in self.binv_ell[pb].iter().enumerate() {
                 self.rhs[o + k] += lb * x;
             }
         }
@@ -643,7 +820,11 @@ impl<'a> ImplicitStepper<'a> {
         snap.z_ddot.copy_from_slice(&self.a[r..]);
         snap.contact_force.copy_from_slice(&self.force);
         snap.deck_displacement.copy_from_slice(&self.deck_w);
-        crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
+        if self.contact.any_unilateral() {
+            self.contact.fill_snapshot(snap, &self.compression_held);
+        } else {
+            crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
+        }
     }
 
     /// The complete state at the time of the last [`Self::step`].

@@ -25,6 +25,14 @@
 //! exchanged), and because the interface map is affine a step ends after at
 //! most nt + 2 evaluations (3.9–4.0 per step in the three cases above).
 //!
+//! Under unilateral contact (docs/liftoff.md) the force iteration runs inside
+//! an active-set loop on the state at tₙ₊₁: iterate the forces with the
+//! touching tyres (a separated one carries exactly zero and leaves its
+//! vehicle's matrices, so the wheel flies free); release those whose
+//! converged force is tensile and restore those whose gap closed
+//! ([`crate::solver::contact::ContactState::settle`]); iterate again until
+//! the set is consistent, at most nt + 2 times.
+//!
 //! Two bridge subsystems share the loop ([`UncoupledStepper`]):
 //! [`modal::ModalBridge`] in the r-mode space (same [`crate::model::modal::ModalBasis`]
 //! and 2ξω as the coupled method) and [`full::FullBridge`] on the full FE model,
@@ -41,6 +49,7 @@ pub use full::FullBridge;
 pub use modal::ModalBridge;
 
 use crate::model::ShapeSample;
+use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::{SolverError, Stepper};
 use accel::InterfaceQuasiNewton;
@@ -137,6 +146,12 @@ pub struct UncoupledStepper<'a, B> {
     /// Per contact: base motion w + r, ẇ + ṙ seen by the tyre [m, m/s].
     base: Vec<f64>,
     base_rate: Vec<f64>,
+    /// Which contacts touch the deck (docs/liftoff.md).
+    contact: ContactState,
+    /// Per contact: compression δ = w + r − u of the state held and of the
+    /// step's trial [m] (unilateral runs).
+    compression_held: Vec<f64>,
+    compression: Vec<f64>,
     step: u64,
     started: bool,
     stats: IterationStats,
@@ -187,7 +202,6 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         settings: IterationSettings,
         bridge: B,
     ) -> Result<Self, SolverError> {
-        crate::solver::contact::require_bilateral(problem, "uncoupled")?;
         let contacts = problem.flat_contacts();
         let nt = contacts.len();
         let velocity = contacts
@@ -195,6 +209,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .map(|c| problem.traffic[c.vehicle].velocity)
             .collect();
         let vehicles = VehicleSubsystems::new(problem, &contacts, nc)?;
+        let contact = ContactState::new(problem, &contacts, nc.dt);
         let mut stepper = Self {
             problem,
             dt: nc.dt,
@@ -215,6 +230,9 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             w_dot: vec![0.0; nt],
             base: vec![0.0; nt],
             base_rate: vec![0.0; nt],
+            contact,
+            compression_held: vec![0.0; nt],
+            compression: vec![0.0; nt],
             step: 0,
             started: false,
             stats: IterationStats::default(),
@@ -275,10 +293,36 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .initial_acceleration(&self.contacts, &self.force);
         self.bridge.initialise(&self.force);
         self.stats = IterationStats::default();
+        self.vehicles
+            .compression_into(&self.contacts, &self.base, &mut self.compression_held);
     }
 
-    /// One step tₙ → tₙ₊₁ with the force iteration; on success the trial
-    /// states are accepted.
+    /// Lifts vehicle `vehicle` by `height` [m] (every translational dof)
+    /// and releases it at rest above the road: its unilateral tyres separate
+    /// at once (free ends unloaded), the accelerations are those without
+    /// them (−g for a rigid body). The drop test of docs/liftoff.md. Call
+    /// before the first [`Stepper::advance`] (may allocate).
+    pub fn release_vehicle(&mut self, vehicle: usize, height: f64) {
+        self.vehicles.lift(vehicle, height);
+        for ci in 0..self.contacts.len() {
+            if self.contacts[ci].vehicle == vehicle {
+                self.contact.separate(ci);
+            }
+        }
+        self.vehicles
+            .set_touching(&self.contacts, self.contact.active());
+        self.vehicles
+            .forces_into(&self.contacts, &self.base, &self.base_rate, &mut self.force);
+        self.vehicles
+            .initial_acceleration(&self.contacts, &self.force);
+        self.bridge.initialise(&self.force);
+        self.vehicles
+            .compression_into(&self.contacts, &self.base, &mut self.compression_held);
+    }
+
+    /// One step tₙ → tₙ₊₁ with the force iteration (inside the active-set
+    /// loop under unilateral contact); on success the trial states are
+    /// accepted.
     fn newmark_step(&mut self) -> Result<(), SolverError> {
         let step = self.step + 1;
         let t = step as f64 * self.dt;
@@ -286,11 +330,77 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         self.bridge.prepare();
         self.vehicles.prepare();
         self.force_trial.copy_from_slice(&self.force);
+        let unilateral = self.contact.any_unilateral();
+        if unilateral {
+            self.contact.begin_step();
+        }
+        let limit = active_set_solve_limit(self.contacts.len());
+        let (mut solves, mut iterations) = (0, 0);
+        loop {
+            solves += 1;
+            if unilateral {
+                self.vehicles
+                    .set_touching(&self.contacts, self.contact.active());
+                for ci in 0..self.contacts.len() {
+                    if !self.contact.is_active(ci) {
+                        self.force_trial[ci] = 0.0;
+                    }
+                }
+            }
+            let residual = self.iterate_forces(step, t, &mut iterations)?;
+            self.stats = IterationStats {
+                iterations,
+                residual,
+            };
+            if !unilateral {
+                break;
+            }
+            self.vehicles
+                .compression_into(&self.contacts, &self.base, &mut self.compression);
+            let Some(ci) =
+                self.contact
+                    .settle(&self.force_image, &self.compression, &self.compression_held)
+            else {
+                break;
+            };
+            if solves >= limit {
+                let c = &self.contacts[ci];
+                return Err(SolverError::ContactCycle {
+                    step,
+                    time: t,
+                    vehicle: c.vehicle,
+                    wheel: c.local,
+                    solves,
+                });
+            }
+            // The next set's iteration starts from these forces.
+            self.force_trial.copy_from_slice(&self.force_image);
+        }
+        self.bridge.accept();
+        self.vehicles.accept();
+        self.force.copy_from_slice(&self.force_image);
+        if unilateral {
+            self.compression_held.copy_from_slice(&self.compression);
+        }
+        self.step = step;
+        Ok(())
+    }
+
+    /// The contact-force iteration of one step from the guess in
+    /// `force_trial` until ‖G(F) − F‖ ≤ tol ‖G(F)‖; counts its iterations
+    /// into `iterations` and returns the final relative disagreement.
+    fn iterate_forces(
+        &mut self,
+        step: u64,
+        t: f64,
+        iterations: &mut u32,
+    ) -> Result<f64, SolverError> {
         self.accel.reset();
         let max = self.settings.max_iterations.max(1);
         let mut k = 0;
         loop {
             k += 1;
+            *iterations += 1;
             self.bridge.trial(
                 &self.force_trial,
                 &self.velocity,
@@ -319,11 +429,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
                 f64::INFINITY
             };
             if rel <= self.settings.tol {
-                self.stats = IterationStats {
-                    iterations: k,
-                    residual: rel,
-                };
-                break;
+                return Ok(rel);
             }
             if k >= max || !rel.is_finite() {
                 return Err(SolverError::NotConverged {
@@ -337,11 +443,6 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             self.accel
                 .update(&mut self.force_trial, &self.force_image, &self.residual);
         }
-        self.bridge.accept();
-        self.vehicles.accept();
-        self.force.copy_from_slice(&self.force_image);
-        self.step = step;
-        Ok(())
     }
 
     fn fill_snapshot(&mut self) {
@@ -354,7 +455,11 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .state_into(&mut snap.z, &mut snap.z_dot, &mut snap.z_ddot);
         snap.contact_force.copy_from_slice(&self.force);
         snap.deck_displacement.copy_from_slice(&self.w);
-        crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
+        if self.contact.any_unilateral() {
+            self.contact.fill_snapshot(snap, &self.compression_held);
+        } else {
+            crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
+        }
     }
 }
 

@@ -9,11 +9,16 @@
 //! A vehicle on a prescribed base motion (w_i + r_i at each tyre) is
 //! M_v Z̈ + (C_v + Σ c_t ℓℓᵀ) Ż + (K_v + Σ k_t ℓℓᵀ) Z = F_g + Σ ℓ_i (k_t b_i + c_t ḃ_i)
 //! (eq. 4 with eq. 8 substituted), whose matrices are constant: each
-//! vehicle's effective stiffness is inverted once.
+//! vehicle's effective stiffness is inverted once. A separated unilateral
+//! tyre (docs/liftoff.md) leaves those matrices: its vehicle's effective
+//! stiffness is rebuilt without it, in place, when the set of its touching
+//! tyres changes, and the inverse with every tyre is restored bit for bit
+//! when they all touch again.
 
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
+use crate::solver::dense::{cholesky_in_place, cholesky_solve};
 use crate::solver::problem::{ContactRef, Problem};
 use crate::solver::SolverError;
 
@@ -78,7 +83,10 @@ struct VehicleBlock {
     damping: Vec<f64>,
     stiffness: Vec<f64>,
     mass_inv: Vec<f64>,
-    /// (K + a0 M + a1 C)⁻¹ with the tyre-included K, C.
+    /// K + a0 M + a1 C with the tyre-included K, C, and its inverse.
+    keff: Vec<f64>,
+    keff_inv_all: Vec<f64>,
+    /// The inverse for the tyres touching now (= `keff_inv_all` while all do).
     keff_inv: Vec<f64>,
     gravity: Vec<f64>,
 }
@@ -100,6 +108,10 @@ pub(crate) struct VehicleSubsystems {
     history: Vec<f64>,
     /// Right-hand side scratch.
     rhs: Vec<f64>,
+    /// Per contact: whether its tyre is in the vehicle matrices now.
+    touching: Vec<bool>,
+    /// Factor scratch (largest ndv²).
+    work: Vec<f64>,
 }
 
 impl VehicleSubsystems {
@@ -124,12 +136,13 @@ impl VehicleSubsystems {
                 c += ct.ct * &ell * ell.transpose();
             }
             let keff = &k + &v.mass * nc.a0 + &c * nc.a1;
-            let keff_inv = keff.try_inverse().ok_or(SolverError::Singular {
+            let keff_inv = keff.clone().try_inverse().ok_or(SolverError::Singular {
                 what: "vehicle effective stiffness K + 4M/Δt² + 2C/Δt",
             })?;
             let mass_inv = v.mass.clone().try_inverse().ok_or(SolverError::Singular {
                 what: "vehicle mass matrix",
             })?;
+            let keff_inv = row_major(&keff_inv);
             blocks.push(VehicleBlock {
                 offset,
                 ndv: v.dof_count(),
@@ -137,7 +150,9 @@ impl VehicleSubsystems {
                 damping: row_major(&c),
                 stiffness: row_major(&k),
                 mass_inv: row_major(&mass_inv),
-                keff_inv: row_major(&keff_inv),
+                keff: row_major(&keff),
+                keff_inv_all: keff_inv.clone(),
+                keff_inv,
                 gravity: v.gravity.iter().copied().collect(),
             });
         }
@@ -154,7 +169,96 @@ impl VehicleSubsystems {
             z1_ddot: vec![0.0; nv],
             history: vec![0.0; nv],
             rhs: vec![0.0; largest],
+            touching: vec![true; contacts.len()],
+            work: vec![0.0; largest * largest],
         })
+    }
+
+    /// Takes the tyres with `active[ci]` false out of their vehicle's
+    /// matrices (and puts the others back): the effective stiffness of a
+    /// vehicle whose set changed is K + a0 M + a1 C − Σ_separated
+    /// (k_t + a1 c_t) ℓℓᵀ, factorised and inverted in place.
+    pub fn set_touching(&mut self, contacts: &[ContactRef], active: &[bool]) {
+        for (vi, b) in self.blocks.iter_mut().enumerate() {
+            let mut changed = false;
+            let mut all = true;
+            for (ci, c) in contacts.iter().enumerate() {
+                if c.vehicle == vi && c.is_tyre {
+                    changed |= self.touching[ci] != active[ci];
+                    all &= active[ci];
+                }
+            }
+            if !changed {
+                continue;
+            }
+            for (ci, c) in contacts.iter().enumerate() {
+                if c.vehicle == vi {
+                    self.touching[ci] = active[ci];
+                }
+            }
+            if all {
+                b.keff_inv.copy_from_slice(&b.keff_inv_all);
+                continue;
+            }
+            let k = b.ndv;
+            let work = &mut self.work[..k * k];
+            work.copy_from_slice(&b.keff);
+            for (ci, c) in contacts.iter().enumerate() {
+                if c.vehicle == vi && c.is_tyre && !active[ci] {
+                    let s = c.kt + self.nc.a1 * c.ct;
+                    for i in 0..k {
+                        for j in 0..k {
+                            work[i * k + j] -= s * c.ell[i] * c.ell[j];
+                        }
+                    }
+                }
+            }
+            // SPD: a0 M alone is (the mass matrix is positive definite).
+            if cholesky_in_place(work, k) {
+                let col = &mut self.rhs[..k];
+                for j in 0..k {
+                    col.fill(0.0);
+                    col[j] = 1.0;
+                    cholesky_solve(work, col, k);
+                    for i in 0..k {
+                        b.keff_inv[i * k + j] = col[i];
+                    }
+                }
+            } else {
+                b.keff_inv.fill(f64::NAN);
+            }
+        }
+    }
+
+    /// Lifts vehicle `vehicle` by `height` [m] at rest: every translational
+    /// dof (those gravity acts on).
+    pub fn lift(&mut self, vehicle: usize, height: f64) {
+        let b = &self.blocks[vehicle];
+        for k in 0..b.ndv {
+            if b.gravity[k] != 0.0 {
+                self.z[b.offset + k] += height;
+            }
+        }
+        self.z1.copy_from_slice(&self.z);
+    }
+
+    /// Compression δ = b − ℓᵀZ of every tyre at the trial state (`base` =
+    /// w + r per contact) [m]; 0 for a force contact.
+    pub fn compression_into(&self, contacts: &[ContactRef], base: &[f64], out: &mut [f64]) {
+        for (ci, c) in contacts.iter().enumerate() {
+            out[ci] = if c.is_tyre {
+                let o = c.dof_offset;
+                let u: f64 = c
+                    .ell
+                    .iter()
+                    .zip(&self.z1[o..o + c.ndv])
+                    .map(|(l, z)| l * z)
+                    .sum();
+                base[ci] - u
+            } else {
+                0.0
+            };
+        }
     }
 
     /// Z₀ = static equilibrium on the road heights `road` \[m\] (per contact,
@@ -259,7 +363,18 @@ impl VehicleSubsystems {
             rhs.copy_from_slice(&self.history[o..o + k]);
             for (ci, c) in contacts.iter().enumerate() {
                 if c.is_tyre && c.vehicle == vi {
-                    let f = c.kt * base[ci] + c.ct * base_rate[ci];
+                    // A separated tyre's damping leaves the history term
+                    // C (a1 Z + Ż) too: c_t ℓ (a1 u + u̇) comes back out.
+                    let f = if self.touching[ci] {
+                        c.kt * base[ci] + c.ct * base_rate[ci]
+                    } else {
+                        let o = c.dof_offset;
+                        let mut s = 0.0;
+                        for (k, l) in c.ell.iter().enumerate() {
+                            s += l * (self.nc.a1 * self.z[o + k] + self.z_dot[o + k]);
+                        }
+                        -c.ct * s
+                    };
                     for (r, l) in rhs.iter_mut().zip(&c.ell) {
                         *r += l * f;
                     }
@@ -286,7 +401,9 @@ impl VehicleSubsystems {
         out: &mut [f64],
     ) {
         for (ci, c) in contacts.iter().enumerate() {
-            out[ci] = if c.is_tyre {
+            out[ci] = if !self.touching[ci] {
+                0.0
+            } else if c.is_tyre {
                 let o = c.dof_offset;
                 let mut u = 0.0;
                 let mut u_dot = 0.0;
