@@ -18,8 +18,7 @@ use std::ops::ControlFlow;
 /// [`crate::solver::active::step_active`] for `scenario.method`).
 ///
 /// # Errors
-/// The stepper's construction error; [`SolverError::Unsupported`] for the
-/// uncoupled methods.
+/// The stepper's construction error.
 pub fn active_stepper<'p>(
     scenario: &Scenario,
     problem: &'p Problem,
@@ -37,13 +36,19 @@ pub fn active_stepper<'p>(
             }
             Box::new(s)
         }
+        // As the implicit stepper: hold step first − 1, hand it out unseen,
+        // and step to `first` from the carried state.
         Method::UncoupledModal | Method::UncoupledFull => {
-            return Err(SolverError::Unsupported {
-                method: scenario.method.name(),
-                reason: "a [traffic] run steps only the vehicles near the deck, which the \
-                         uncoupled methods do not support yet; use method = \"coupled\" or \
-                         \"coupled-implicit\"",
-            })
+            let (at, dt, it) = (first.saturating_sub(1), scenario.dt, scenario.iteration);
+            let mut s: Box<dyn Resumable + 'p> = if scenario.method == Method::UncoupledModal {
+                Box::new(UncoupledStepper::modal_at(problem, dt, it, at)?)
+            } else {
+                Box::new(UncoupledStepper::full_at(problem, dt, it, at)?)
+            };
+            if first > 0 {
+                s.advance()?;
+            }
+            s
         }
     })
 }

@@ -4,64 +4,105 @@
 //! wheels, as every vehicle starts) and leaves on the first step its
 //! trailing contact is past the deck's far end. Between two such events the
 //! set is constant: one stepper (any [`Resumable`] method) is built for the
-//! active vehicles and the state — the bridge's modal coordinates and the
-//! staying vehicles' dofs, every time level the method holds — is carried
-//! over bit for bit. A vehicle off the deck has ψ = 0, so it neither loads
-//! the bridge nor feels it: removing it changes nothing the bridge sees.
+//! active vehicles and the state — the bridge's own unknowns (modal
+//! coordinates, or the FE dofs of `uncoupled-full`), the staying vehicles'
+//! dofs, every time level the method holds, and per-contact state such as
+//! the uncoupled iteration's converged forces — is carried over bit for
+//! bit. A vehicle off the deck has ψ = 0, so it neither loads the bridge
+//! nor feels it: removing it changes nothing the bridge sees.
 //!
 //! Cost per step is the method's for the active vehicles (O(nt·r + m²·r + Σ
 //! ndv²) for `coupled` with nt, m, ndv of the active set) plus copying their
-//! state into the whole traffic's snapshot. A stepper is built once per
-//! change of the active set (two per vehicle): those events allocate;
-//! the steps between them do not.
+//! state into the whole traffic's snapshot. The buffers of the loop (sets,
+//! carried state, the epoch's vehicle list) are sized once for the most
+//! vehicles at once, and the vehicles' runs are moved in and out of the
+//! epoch's problem, not cloned: the steps between events allocate nothing.
+//! A change of the set (two per vehicle) still builds the method's stepper
+//! for the new set, and that construction allocates.
 //!
 //! Not for: generating the traffic ([`crate::model::traffic`]) or reading
 //! it from a config.
 
 use crate::model::traffic::{GeneratedVehicle, SharedDeck};
 use crate::model::Deck;
-use crate::solver::problem::{Problem, Snapshot};
-use crate::solver::uncoupled::IterationStats;
+use crate::solver::problem::{Problem, Snapshot, VehicleRun};
+use crate::solver::uncoupled::{BridgeSubsystem, IterationStats, UncoupledStepper};
 use crate::solver::{SolverError, Stepper};
 use std::ops::{ControlFlow, Range};
 use std::sync::Arc;
 
 /// A stepper whose state can be carried over to another built on a problem
-/// with other vehicles: its time levels, each laid out as the r modal
-/// coordinates then each vehicle's dofs in problem order.
+/// with other vehicles: its time levels, each the bridge's own unknowns (r
+/// modal coordinates, or the FE dofs of `uncoupled-full`) and each
+/// vehicle's dofs in problem order, and any per-contact state (the
+/// uncoupled iteration's converged forces).
 pub trait Resumable: Stepper {
-    /// Number of state vectors held.
+    /// Length of a level's bridge part.
+    fn bridge_len(&self) -> usize;
+    /// Number of state levels held.
     fn level_count(&self) -> usize;
-    /// State vector `i` (length r + Σ ndv).
-    fn level_mut(&mut self, i: usize) -> &mut [f64];
+    /// Level `i` as (bridge part, vehicle dofs).
+    fn level_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64]);
+    /// Number of per-contact vectors held (contacts in problem order).
+    fn contact_level_count(&self) -> usize {
+        0
+    }
+    /// Per-contact vector `i`.
+    fn contact_level_mut(&mut self, _i: usize) -> &mut [f64] {
+        &mut []
+    }
 }
 
 impl Resumable for crate::solver::coupled::CoupledStepper<'_> {
+    fn bridge_len(&self) -> usize {
+        self.snapshot().q.len()
+    }
     fn level_count(&self) -> usize {
         2
     }
-    fn level_mut(&mut self, i: usize) -> &mut [f64] {
+    fn level_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64]) {
+        let r = self.bridge_len();
         let (prev, curr) = self.levels_mut();
-        if i == 0 {
-            prev
-        } else {
-            curr
-        }
+        let level = if i == 0 { prev } else { curr };
+        level.split_at_mut(r)
     }
 }
 
 impl Resumable for crate::solver::implicit::ImplicitStepper<'_> {
+    fn bridge_len(&self) -> usize {
+        self.snapshot().q.len()
+    }
     fn level_count(&self) -> usize {
         4
     }
-    fn level_mut(&mut self, i: usize) -> &mut [f64] {
+    fn level_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64]) {
+        let r = self.bridge_len();
         let [d, v, a, n] = self.levels_mut();
-        match i {
+        let level = match i {
             0 => d,
             1 => v,
             2 => a,
             _ => n,
-        }
+        };
+        level.split_at_mut(r)
+    }
+}
+
+impl<B: BridgeSubsystem> Resumable for UncoupledStepper<'_, B> {
+    fn bridge_len(&self) -> usize {
+        self.bridge_unknowns()
+    }
+    fn level_count(&self) -> usize {
+        3
+    }
+    fn level_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64]) {
+        self.levels_mut(i)
+    }
+    fn contact_level_count(&self) -> usize {
+        1
+    }
+    fn contact_level_mut(&mut self, _i: usize) -> &mut [f64] {
+        self.forces_mut()
     }
 }
 
@@ -272,7 +313,6 @@ pub fn step_active(
     let leaves: Vec<u64> = (0..n).map(|i| traffic.leave_step(i, dt)).collect();
     let most = traffic.max_active(dt);
     let (dofs, wheels) = layout(full);
-    let r = full.mode_count();
     let mut epoch = Problem {
         modal: full.modal.clone(),
         two_xi_omega: full.two_xi_omega.clone(),
@@ -290,10 +330,16 @@ pub fn step_active(
     }
     let mut active: Vec<usize> = Vec::with_capacity(most);
     let mut previous: Vec<usize> = Vec::with_capacity(most);
-    let mut carried: Vec<Vec<f64>> = Vec::new();
+    let mut carried = Carried::with_capacity(full, most);
+    // Every vehicle's run, moved into the epoch's problem while it is
+    // active and back after (cloned once here, not at every join).
+    let mut pool: Vec<Option<VehicleRun>> = full.traffic.iter().cloned().map(Some).collect();
     let mut next_join = 0;
     let mut k0 = 0u64;
     while k0 <= steps {
+        for (run, &i) in epoch.traffic.drain(..).zip(&active) {
+            pool[i] = Some(run);
+        }
         // The set at k0: the staying vehicles, then those joining now.
         std::mem::swap(&mut previous, &mut active);
         active.clear();
@@ -319,13 +365,12 @@ pub fn step_active(
         for &i in &active {
             k1 = k1.min(leaves[i]);
         }
-        epoch.traffic.clear();
         epoch
             .traffic
-            .extend(active.iter().map(|&i| full.traffic[i].clone()));
+            .extend(active.iter().filter_map(|&i| pool[i].take()));
         let mut stepper = build(&epoch, k0).map_err(|error| ActiveFailure { step: k0, error })?;
         if k0 > 0 {
-            carry_in(stepper.as_mut(), &carried, &previous, &active, full, r);
+            carried.carry_in(stepper.as_mut(), &previous, &active, &dofs, &wheels);
         }
         for k in k0..k1 {
             if let Err(error) = stepper.advance() {
@@ -344,44 +389,108 @@ pub fn step_active(
                 return Ok(false);
             }
         }
-        carried.resize_with(stepper.level_count(), Vec::new);
-        for (l, out) in carried.iter_mut().enumerate() {
-            out.clear();
-            out.extend_from_slice(stepper.level_mut(l));
-        }
+        carried.take(stepper.as_mut());
         k0 = k1;
     }
     Ok(true)
 }
 
-/// Copies the carried levels into a new stepper: the bridge part whole, and
-/// each vehicle that stays from its old place to its new one.
-fn carry_in(
-    stepper: &mut dyn Resumable,
-    carried: &[Vec<f64>],
-    previous: &[usize],
-    active: &[usize],
-    full: &Problem,
-    r: usize,
-) {
-    let offsets = |set: &[usize]| -> Vec<usize> {
-        let mut o = r;
-        set.iter()
-            .map(|&i| {
-                let at = o;
-                o += full.traffic[i].vehicle.dof_count();
-                at
-            })
-            .collect()
-    };
-    let (old, new) = (offsets(previous), offsets(active));
-    for (l, from) in carried.iter().enumerate().take(stepper.level_count()) {
-        let to = stepper.level_mut(l);
-        to[..r].copy_from_slice(&from[..r]);
-        for (j, &i) in active.iter().enumerate() {
-            if let Ok(p) = previous.binary_search(&i) {
-                let nd = full.traffic[i].vehicle.dof_count();
-                to[new[j]..new[j] + nd].copy_from_slice(&from[old[p]..old[p] + nd]);
+/// The state carried from one stepper to the next: its levels (bridge
+/// part, vehicle dofs of the set it held) and per-contact vectors, with the
+/// offsets of each vehicle in the old and new sets. Sized once for the
+/// largest set, so carrying reuses the buffers.
+struct Carried {
+    levels: Vec<(Vec<f64>, Vec<f64>)>,
+    contact_levels: Vec<Vec<f64>>,
+    /// Per vehicle of the old / new set: (first dof, first contact).
+    old: Vec<(usize, usize)>,
+    new: Vec<(usize, usize)>,
+}
+
+/// Most levels and per-contact vectors a [`Resumable`] holds.
+const MOST_LEVELS: usize = 4;
+
+impl Carried {
+    fn with_capacity(full: &Problem, most: usize) -> Self {
+        let bridge = full
+            .mode_count()
+            .max(full.fe.as_ref().map_or(0, |fe| fe.dof_count()));
+        let ndv = full.traffic.iter().map(|t| t.vehicle.dof_count()).max();
+        let nc = full.traffic.iter().map(|t| t.vehicle.contacts.len()).max();
+        let (dofs, contacts) = (most * ndv.unwrap_or(0), most * nc.unwrap_or(0));
+        Self {
+            levels: (0..MOST_LEVELS)
+                .map(|_| (Vec::with_capacity(bridge), Vec::with_capacity(dofs)))
+                .collect(),
+            contact_levels: (0..MOST_LEVELS)
+                .map(|_| Vec::with_capacity(contacts))
+                .collect(),
+            old: Vec::with_capacity(most),
+            new: Vec::with_capacity(most),
+        }
+    }
+
+    /// Copies the stepper's levels out.
+    fn take(&mut self, stepper: &mut dyn Resumable) {
+        for l in 0..stepper.level_count() {
+            let (bridge, vehicles) = stepper.level_mut(l);
+            let (b, v) = &mut self.levels[l];
+            b.clear();
+            b.extend_from_slice(bridge);
+            v.clear();
+            v.extend_from_slice(vehicles);
+        }
+        for l in 0..stepper.contact_level_count() {
+            let out = &mut self.contact_levels[l];
+            out.clear();
+            out.extend_from_slice(stepper.contact_level_mut(l));
+        }
+    }
+
+    /// Copies the carried levels into a new stepper of the same method: the
+    /// bridge part whole, and each vehicle that stays from its old place to
+    /// its new one (`previous`, `active` sorted; `dofs`, `wheels` of the
+    /// whole traffic).
+    fn carry_in(
+        &mut self,
+        stepper: &mut dyn Resumable,
+        previous: &[usize],
+        active: &[usize],
+        dofs: &[Range<usize>],
+        wheels: &[Range<usize>],
+    ) {
+        let offsets = |set: &[usize], out: &mut Vec<(usize, usize)>| {
+            out.clear();
+            let (mut d, mut c) = (0, 0);
+            for &i in set {
+                out.push((d, c));
+                d += dofs[i].len();
+                c += wheels[i].len();
+            }
+        };
+        offsets(previous, &mut self.old);
+        offsets(active, &mut self.new);
+        for l in 0..stepper.level_count() {
+            let (from_bridge, from) = &self.levels[l];
+            let (bridge, to) = stepper.level_mut(l);
+            bridge.copy_from_slice(from_bridge);
+            for (j, &i) in active.iter().enumerate() {
+                if let Ok(p) = previous.binary_search(&i) {
+                    let nd = dofs[i].len();
+                    let (o, n) = (self.old[p].0, self.new[j].0);
+                    to[n..n + nd].copy_from_slice(&from[o..o + nd]);
+                }
+            }
+        }
+        for l in 0..stepper.contact_level_count() {
+            let from = &self.contact_levels[l];
+            let to = stepper.contact_level_mut(l);
+            for (j, &i) in active.iter().enumerate() {
+                if let Ok(p) = previous.binary_search(&i) {
+                    let nc = wheels[i].len();
+                    let (o, n) = (self.old[p].1, self.new[j].1);
+                    to[n..n + nc].copy_from_slice(&from[o..o + nc]);
+                }
             }
         }
     }

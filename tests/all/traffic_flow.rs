@@ -12,6 +12,14 @@ use vbi::model::traffic::{headways, ks_statistic, lane_rng, Arrivals, SharedDeck
 use vbi::solver::problem::Problem;
 use vbi::solver::Stepper;
 
+/// Every method a traffic runs with.
+const METHODS: [&str; 4] = [
+    "coupled",
+    "coupled-implicit",
+    "uncoupled-modal",
+    "uncoupled-full",
+];
+
 const BEAM: &str = r#"
 [bridge]
 type = "beam"
@@ -60,7 +68,7 @@ fn build_err(dir: &std::path::Path, name: &str, text: &str) -> String {
 #[test]
 fn one_vehicle_traffic_equals_the_plain_config_bit_for_bit() {
     let dir = common::scratch("traffic_flow_one_vehicle");
-    for method in ["coupled", "coupled-implicit"] {
+    for method in METHODS {
         let solver = format!("[solver]\nmethod = \"{method}\"\ntail = 0.5\n");
         let plain = format!(
             "{BEAM}{ROUGH}{solver}[[vehicles]]\nspeed = 20.0\nstart_gap = 12.0\n{TRUCK_KEYS}"
@@ -136,8 +144,10 @@ fn pinned_ks() -> f64 {
 const PINNED_KS: f64 = 0.006_002_276_301_471;
 
 /// The probe's deflection of each vehicle alone, stepped with every vehicle
-/// kept active (plain steppers on a problem of that vehicle only).
-fn alone(sc: &Scenario, i: usize, implicit: bool) -> Vec<f64> {
+/// kept active (the method's plain stepper on a problem of that vehicle only).
+fn alone(sc: &Scenario, i: usize) -> Vec<f64> {
+    use vbi::config::schema::Method;
+    use vbi::solver::uncoupled::UncoupledStepper;
     let full = &sc.model.problem;
     let traffic = sc.model.traffic.as_ref().expect("traffic");
     let p = Problem {
@@ -146,12 +156,21 @@ fn alone(sc: &Scenario, i: usize, implicit: bool) -> Vec<f64> {
         deck: Box::new(SharedDeck(traffic.deck.clone())),
         roughness: full.roughness.clone(),
         traffic: vec![full.traffic[i].clone()],
-        fe: None,
+        fe: full.fe.clone(),
     };
-    let mut stepper: Box<dyn Stepper> = if implicit {
-        Box::new(vbi::solver::implicit::ImplicitStepper::new(&p, sc.dt, sc.rho_inf).expect("s"))
-    } else {
-        Box::new(vbi::solver::coupled::CoupledStepper::new(&p, sc.dt).expect("s"))
+    let mut stepper: Box<dyn Stepper> = match sc.method {
+        Method::Coupled => {
+            Box::new(vbi::solver::coupled::CoupledStepper::new(&p, sc.dt).expect("s"))
+        }
+        Method::CoupledImplicit => {
+            Box::new(vbi::solver::implicit::ImplicitStepper::new(&p, sc.dt, sc.rho_inf).expect("s"))
+        }
+        Method::UncoupledModal => {
+            Box::new(UncoupledStepper::modal(&p, sc.dt, sc.iteration).expect("s"))
+        }
+        Method::UncoupledFull => {
+            Box::new(UncoupledStepper::full(&p, sc.dt, sc.iteration).expect("s"))
+        }
     };
     (0..=sc.steps)
         .map(|_| {
@@ -185,7 +204,7 @@ load = 1.0e5
 #[test]
 fn moving_force_traffic_is_the_superposition_of_each_force_alone() {
     let dir = common::scratch("traffic_flow_superposition");
-    for method in ["coupled", "coupled-implicit"] {
+    for method in METHODS {
         let text = format!("{BEAM}{FORCES}[solver]\nmethod = \"{method}\"\ntail = 0.5\n");
         let sc = build(&dir, "forces.toml", &text);
         let traffic = sc.model.traffic.as_ref().expect("traffic");
@@ -194,7 +213,7 @@ fn moving_force_traffic_is_the_superposition_of_each_force_alone() {
         let h = vbi::run::midspan_history(&sc).expect("traffic run");
         let mut sum = vec![0.0; h.displacement.len()];
         for i in 0..traffic.generated.len() {
-            for (s, w) in sum.iter_mut().zip(alone(&sc, i, method != "coupled")) {
+            for (s, w) in sum.iter_mut().zip(alone(&sc, i)) {
                 *s += w;
             }
         }
@@ -213,13 +232,21 @@ fn moving_force_traffic_is_the_superposition_of_each_force_alone() {
 
 /// Trucks on a smooth road: joining in static equilibrium a settling
 /// distance before the deck is what keeping them active from t = 0 gives
-/// (they stay in equilibrium on the flat approach).
+/// (they stay in equilibrium on the flat approach). The uncoupled methods
+/// iterate the forces to 1e-12 here, so that both runs are converged to
+/// round-off (at the default 1e-6 they differ by the iteration's own error,
+/// the two runs' interfaces having different sizes).
 #[test]
 fn active_set_matches_every_vehicle_kept_active() {
     let dir = common::scratch("traffic_flow_all_active");
-    for method in ["coupled", "coupled-implicit"] {
+    for method in METHODS {
+        let tol = if method.starts_with("uncoupled") {
+            "tol = 1.0e-12\n"
+        } else {
+            ""
+        };
         let text = format!(
-            "{BEAM}[solver]\nmethod = \"{method}\"\ntail = 0.5\n[traffic]\nduration = 6.0\n\
+            "{BEAM}[solver]\nmethod = \"{method}\"\ntail = 0.5\n{tol}[traffic]\nduration = 6.0\n\
              seed = 2\nsettling = 10.0\n\
              [[traffic.lanes]]\nflow = 1800.0\nmin_gap = 0.5\nspeed = 20.0\n\
              [[traffic.lanes]]\ny = 1.8\ndirection = \"backward\"\nflow = 1200.0\nspeed = 25.0\n\
@@ -252,51 +279,62 @@ fn active_set_matches_every_vehicle_kept_active() {
     }
 }
 
+/// Steps between joins and leaves allocate nothing, for every method; a
+/// join or leave still builds a stepper for the new set, and the test
+/// prints what that allocates.
 #[test]
 fn steps_between_joins_and_leaves_allocate_nothing() {
     let dir = common::scratch("traffic_flow_alloc");
-    let text = format!(
-        "{BEAM}{ROUGH}[solver]\ntail = 0.5\n[traffic]\nduration = 5.0\nseed = 4\n\
-         [[traffic.lanes]]\nflow = 2000.0\nspeed = 20.0\n\
-         [[traffic.mix]]\n[traffic.mix.vehicle]\n{TRUCK_KEYS}"
-    );
-    let sc = build(&dir, "alloc.toml", &text);
-    let traffic = sc.model.traffic.as_ref().expect("traffic");
-    let n = traffic.generated.len();
-    let mut events: Vec<u64> = (0..n)
-        .flat_map(|i| [traffic.join_step(i, sc.dt), traffic.leave_step(i, sc.dt)])
-        .collect();
-    events.sort_unstable();
-    let builder: &vbi::solver::active::BuildStepper<'_> = &|p, k| {
-        Ok(Box::new(vbi::solver::coupled::CoupledStepper::new_at(
-            p, sc.dt, k,
-        )?))
-    };
-    let (mut quiet, mut allocated) = (0u64, 0usize);
-    let mut last = crate::alloc::allocations();
-    let mut checksum = 0.0;
-    vbi::solver::active::step_active(
-        &sc.model.problem,
-        traffic,
-        sc.dt,
-        sc.steps,
-        builder,
-        &mut |view| {
-            let now = crate::alloc::allocations();
-            if view.step > 0 && events.binary_search(&view.step).is_err() {
-                quiet += 1;
-                allocated += now - last;
-            }
-            checksum += sc.model.probe.dynamic(view.full).0;
-            last = crate::alloc::allocations();
-            ControlFlow::Continue(())
-        },
-    )
-    .expect("run");
-    assert!(checksum.is_finite());
-    println!("{n} vehicles, {quiet} steps between events, {allocated} allocations");
-    assert!(quiet > 1000);
-    assert_eq!(allocated, 0);
+    for method in METHODS {
+        let text = format!(
+            "{BEAM}{ROUGH}[solver]\nmethod = \"{method}\"\ntail = 0.5\n[traffic]\nduration = 5.0\nseed = 4\n\
+             [[traffic.lanes]]\nflow = 2000.0\nspeed = 20.0\n\
+             [[traffic.mix]]\n[traffic.mix.vehicle]\n{TRUCK_KEYS}"
+        );
+        let sc = build(&dir, "alloc.toml", &text);
+        let traffic = sc.model.traffic.as_ref().expect("traffic");
+        let n = traffic.generated.len();
+        let mut events: Vec<u64> = (0..n)
+            .flat_map(|i| [traffic.join_step(i, sc.dt), traffic.leave_step(i, sc.dt)])
+            .collect();
+        events.sort_unstable();
+        events.dedup();
+        let builder: &vbi::solver::active::BuildStepper<'_> =
+            &|p, k| vbi::run::active_stepper(&sc, p, k);
+        let (mut quiet, mut allocated) = (0u64, 0usize);
+        let (mut changes, mut at_changes) = (0u64, 0usize);
+        let mut last = crate::alloc::allocations();
+        let mut checksum = 0.0;
+        vbi::solver::active::step_active(
+            &sc.model.problem,
+            traffic,
+            sc.dt,
+            sc.steps,
+            builder,
+            &mut |view| {
+                let now = crate::alloc::allocations();
+                if view.step > 0 && events.binary_search(&view.step).is_err() {
+                    quiet += 1;
+                    allocated += now - last;
+                } else if view.step > 0 {
+                    changes += 1;
+                    at_changes += now - last;
+                }
+                checksum += sc.model.probe.dynamic(view.full).0;
+                last = crate::alloc::allocations();
+                ControlFlow::Continue(())
+            },
+        )
+        .expect("run");
+        assert!(checksum.is_finite());
+        println!(
+            "{method}: {n} vehicles, {quiet} steps between events, {allocated} allocations; \
+             {changes} joins/leaves, {:.0} allocations each (the new stepper)",
+            at_changes as f64 / changes.max(1) as f64
+        );
+        assert!(quiet > 1000);
+        assert_eq!(allocated, 0, "{method}");
+    }
 }
 
 #[test]
@@ -356,15 +394,6 @@ fn bad_traffic_input_names_the_key() {
     );
     let err = build_err(&dir, "mixed.toml", &both);
     assert!(err.contains("either [traffic] or [[vehicles]]"), "{err}");
-    // The uncoupled methods say so instead of running.
-    let text = format!(
-        "{BEAM}[solver]\nmethod = \"uncoupled-modal\"\n[traffic]\nduration = 10.0\n{lane}{mix}"
-    );
-    let sc = build(&dir, "uncoupled.toml", &text);
-    let err = vbi::run::midspan_history(&sc)
-        .expect_err("unsupported")
-        .to_string();
-    assert!(err.contains("coupled-implicit"), "{err}");
 }
 
 /// The `/traffic/vehicles` message and the `traffic` metadata of a recording.

@@ -440,4 +440,12 @@ impl BridgeSubsystem for FullBridge<'_> {
             q_ddot[j] = dot(row, &self.u_ddot);
         }
     }
+
+    fn state_mut(&mut self, level: usize) -> &mut [f64] {
+        match level {
+            0 => &mut self.u,
+            1 => &mut self.u_dot,
+            _ => &mut self.u_ddot,
+        }
+    }
 }

@@ -106,6 +106,10 @@ pub trait BridgeSubsystem {
     /// Modal coordinates y, ẏ, ÿ of the current state (for the full model the
     /// M-orthogonal projection Φᵀ M U, and likewise for rates).
     fn modal_state_into(&self, q: &mut [f64], q_dot: &mut [f64], q_ddot: &mut [f64]);
+    /// The bridge's own state vector `level` (0: displacement, 1: velocity,
+    /// 2: acceleration; `unknowns` long), for a traffic run carrying it
+    /// over to a stepper with other vehicles.
+    fn state_mut(&mut self, level: usize) -> &mut [f64];
 }
 
 /// An uncoupled iterative stepper: the loop of the module docs around a bridge
@@ -156,9 +160,21 @@ impl<'a> UncoupledStepper<'a, ModalBridge<'a>> {
         dt: f64,
         settings: IterationSettings,
     ) -> Result<Self, SolverError> {
+        Self::modal_at(problem, dt, settings, 0)
+    }
+
+    /// [`Self::modal`] starting at step `first` (t = first · Δt): bridge at
+    /// rest, vehicles in static equilibrium on the road under their wheels
+    /// then; the first [`Stepper::advance`] hands out that state.
+    pub fn modal_at(
+        problem: &'a Problem,
+        dt: f64,
+        settings: IterationSettings,
+        first: u64,
+    ) -> Result<Self, SolverError> {
         let nc = NewmarkConstants::new(dt)?;
         let bridge = ModalBridge::new(problem, nc);
-        Self::with_bridge(problem, nc, settings, bridge)
+        Self::with_bridge(problem, nc, settings, bridge, first)
     }
 }
 
@@ -170,9 +186,19 @@ impl<'a> UncoupledStepper<'a, FullBridge<'a>> {
         dt: f64,
         settings: IterationSettings,
     ) -> Result<Self, SolverError> {
+        Self::full_at(problem, dt, settings, 0)
+    }
+
+    /// [`Self::full`] starting at step `first`, as [`UncoupledStepper::modal_at`].
+    pub fn full_at(
+        problem: &'a Problem,
+        dt: f64,
+        settings: IterationSettings,
+        first: u64,
+    ) -> Result<Self, SolverError> {
         let nc = NewmarkConstants::new(dt)?;
         let bridge = FullBridge::new(problem, nc)?;
-        Self::with_bridge(problem, nc, settings, bridge)
+        Self::with_bridge(problem, nc, settings, bridge, first)
     }
 }
 
@@ -186,6 +212,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         nc: NewmarkConstants,
         settings: IterationSettings,
         bridge: B,
+        first: u64,
     ) -> Result<Self, SolverError> {
         crate::solver::contact::require_bilateral(problem, "uncoupled")?;
         let contacts = problem.flat_contacts();
@@ -215,7 +242,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             w_dot: vec![0.0; nt],
             base: vec![0.0; nt],
             base_rate: vec![0.0; nt],
-            step: 0,
+            step: first,
             started: false,
             stats: IterationStats::default(),
             snapshot: Snapshot::for_problem(problem),
@@ -232,6 +259,20 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
     /// Number of bridge unknowns (modes or FE dofs).
     pub fn bridge_unknowns(&self) -> usize {
         self.bridge.unknowns()
+    }
+
+    /// State vector `level` (0: displacement, 1: velocity, 2: acceleration)
+    /// as (the bridge's own unknowns, every vehicle's dofs in problem
+    /// order); three levels. With [`Self::forces_mut`], what a traffic run
+    /// carries over to a stepper with other vehicles.
+    pub(crate) fn levels_mut(&mut self, level: usize) -> (&mut [f64], &mut [f64]) {
+        (self.bridge.state_mut(level), self.vehicles.state_mut(level))
+    }
+
+    /// The converged contact forces of the current state [N], the next
+    /// step's first guess.
+    pub(crate) fn forces_mut(&mut self) -> &mut [f64] {
+        &mut self.force
     }
 
     /// Contact positions, deck interpolation and roughness at time t \[s\].
@@ -263,7 +304,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
     /// equilibrium on the road under their wheels, accelerations from the
     /// equations of motion (no iteration: the deck's motion is known).
     fn initialise(&mut self) {
-        self.update_contacts(0.0);
+        self.update_contacts(self.step as f64 * self.dt);
         self.w.fill(0.0);
         self.w_dot.fill(0.0);
         self.set_base();

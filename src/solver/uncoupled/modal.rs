@@ -145,4 +145,12 @@ impl BridgeSubsystem for ModalBridge<'_> {
         q_dot.copy_from_slice(&self.y_dot);
         q_ddot.copy_from_slice(&self.y_ddot);
     }
+
+    fn state_mut(&mut self, level: usize) -> &mut [f64] {
+        match level {
+            0 => &mut self.y,
+            1 => &mut self.y_dot,
+            _ => &mut self.y_ddot,
+        }
+    }
 }

@@ -311,6 +311,15 @@ impl VehicleSubsystems {
         self.z1_ddot.copy_from_slice(&self.z_ddot);
     }
 
+    /// Current state vector `level` (0: Z, 1: Ż, 2: Z̈).
+    pub fn state_mut(&mut self, level: usize) -> &mut [f64] {
+        match level {
+            0 => &mut self.z,
+            1 => &mut self.z_dot,
+            _ => &mut self.z_ddot,
+        }
+    }
+
     /// Copies the current state out.
     pub fn state_into(&self, z: &mut [f64], z_dot: &mut [f64], z_ddot: &mut [f64]) {
         z.copy_from_slice(&self.z);
