@@ -380,3 +380,82 @@ fn implicit_and_uncoupled_unilateral_steps_allocate_nothing() {
         }
     }
 }
+
+/// The Δt study a user runs: `vbi run` at Δt₀, Δt₀/2, Δt₀/4 and a reference
+/// at Δt₀/16, each compared with `vbi diff --json` on the midspan
+/// deflection (the coarse run's samples against the reference interpolated
+/// to them). Quarter car on ISO class D at 30 m/s, unilateral, every method.
+#[test]
+fn dt_convergence_through_vbi_diff_for_every_method() {
+    let dir = common::scratch("liftoff_methods_diff");
+    let config = common::config_path("liftoff-rough.toml");
+    let config = config.to_str().expect("utf-8 path");
+    let dt0 = 1.6e-3;
+    for method in [
+        "coupled",
+        "coupled-implicit",
+        "uncoupled-modal",
+        "uncoupled-full",
+    ] {
+        let run = |divisor: u32| {
+            let out = format!("{method}-{divisor}.mcap");
+            let dt = format!("solver.dt={}", dt0 / f64::from(divisor));
+            let o = common::vbi(
+                &[
+                    "run", config, "-o", &out, "--method", method, "--set", &dt, "--json",
+                ],
+                &dir,
+            );
+            assert!(
+                o.status.success(),
+                "{method} /{divisor}: {}",
+                common::stderr(&o)
+            );
+            let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+            assert!(json["separations"].as_u64().expect("separations") > 0);
+            out
+        };
+        let reference = run(16);
+        let errors: Vec<f64> = [1, 2, 4]
+            .into_iter()
+            .map(|divisor| {
+                let coarse = run(divisor);
+                let o = common::vbi(
+                    &[
+                        "diff",
+                        &coarse,
+                        &reference,
+                        "--topic",
+                        "/bridge/midspan",
+                        "--field",
+                        "displacement",
+                        "--json",
+                    ],
+                    &dir,
+                );
+                assert!(
+                    o.status.code().is_some_and(|c| c <= 1),
+                    "{}",
+                    common::stderr(&o)
+                );
+                let json: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+                let field = json["fields"]
+                    .as_array()
+                    .expect("fields")
+                    .iter()
+                    .find(|f| f["field"] == "displacement")
+                    .expect("displacement compared")
+                    .clone();
+                field["max_abs_diff"].as_f64().expect("max_abs_diff")
+            })
+            .collect();
+        let orders: Vec<f64> = errors.windows(2).map(|p| (p[0] / p[1]).log2()).collect();
+        let mean = (errors[0] / errors[2]).log2() / 2.0;
+        eprintln!("{method}: vbi diff max |Δw| {errors:?} m, orders {orders:?}, mean {mean:.2}");
+        assert!(
+            errors.iter().all(|e| *e > 0.0 && e.is_finite()),
+            "{errors:?}"
+        );
+        assert!(mean >= 1.0, "{method}: orders {orders:?}");
+    }
+}
