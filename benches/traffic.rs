@@ -9,11 +9,13 @@
 //!     cargo bench --bench traffic
 //!
 //! Figures: `step/traffic/active`, `step/traffic/all-active` [µs/step] and
-//! the wall time of the whole hour.
+//! the wall time of the whole hour; `step/traffic/uncoupled-modal/active`,
+//! the same hour stepped by `uncoupled-modal` with the active set.
 
 use std::time::Instant;
 
-fn main() {
+/// The hour of traffic, with `extra` overrides.
+fn hour(extra: &[&str]) -> vbi::config::Scenario {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/traffic-two-lane.toml");
     let overrides: Vec<String> = [
@@ -22,6 +24,7 @@ fn main() {
         "traffic.lanes.1.flow=500.0",
     ]
     .iter()
+    .chain(extra)
     .map(|s| s.to_string())
     .collect();
     let loaded = match vbi::config::load(&path, &overrides) {
@@ -31,14 +34,18 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let t0 = Instant::now();
-    let scenario = match vbi::config::build_scenario(&loaded) {
+    match vbi::config::build_scenario(&loaded) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(2);
         }
-    };
+    }
+}
+
+fn main() {
+    let t0 = Instant::now();
+    let scenario = hour(&[]);
     let build = t0.elapsed();
     let Some(traffic) = scenario.model.traffic.as_ref() else {
         eprintln!("not a traffic config");
@@ -103,4 +110,25 @@ fn main() {
         "speed-up of the active set: {:.0}×",
         per_step_all / per_step_active
     );
+
+    // The same hour by the uncoupled iteration, at the same Δt.
+    let dt = format!("solver.dt={:e}", scenario.dt);
+    let uncoupled = hour(&["solver.method=\"uncoupled-modal\"", &dt]);
+    let t0 = Instant::now();
+    match vbi::run::midspan_history(&uncoupled) {
+        Ok(h) => {
+            let wall = t0.elapsed().as_secs_f64();
+            println!(
+                "step/traffic/uncoupled-modal/active: {:.3} µs/step, whole hour {wall:.2} s, \
+                 {:.2} iterations/step (max |w| = {:.4e} m)",
+                wall / (uncoupled.steps + 1) as f64 * 1e6,
+                h.mean_iterations().unwrap_or(0.0),
+                h.peaks.max_dynamic
+            );
+        }
+        Err(e) => {
+            eprintln!("uncoupled-modal: {e}");
+            std::process::exit(1);
+        }
+    }
 }

@@ -15,6 +15,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 struct VehicleChannels {
+    /// Steps [first, end) at which it is written: a traffic vehicle's join
+    /// and leave steps, every step otherwise.
+    steps: std::ops::Range<u64>,
     state_ch: ChannelId,
     contacts_ch: ChannelId,
     state: VehicleState,
@@ -90,7 +93,12 @@ impl McapRecorder {
                 })
                 .collect();
             wheel += nt;
+            let steps = match &scenario.model.traffic {
+                Some(t) => t.join_step(i, scenario.dt)..t.leave_step(i, scenario.dt),
+                None => 0..u64::MAX,
+            };
             vehicles.push(VehicleChannels {
+                steps,
                 state_ch: sink.add_topic(Topic::VehicleState(i))?,
                 contacts_ch: sink.add_topic(Topic::VehicleContacts(i))?,
                 state: VehicleState {
@@ -166,8 +174,9 @@ impl McapRecorder {
         })
     }
 
-    /// Fills every per-step message from `v`, quantity by quantity.
-    fn fill(&mut self, v: &StepValues) {
+    /// Fills every per-step message of step `k` from `v`, quantity by
+    /// quantity (the vehicles' only while they are written).
+    fn fill(&mut self, k: u64, v: &StepValues) {
         for q in QUANTITIES {
             match q.source {
                 Source::Midspan { read, field } => *field(&mut self.midspan) = read(&v.probe),
@@ -184,16 +193,25 @@ impl McapRecorder {
                 }
                 Source::Dofs { read, field } => {
                     for (vc, dofs) in self.vehicles.iter_mut().zip(&v.layout.dofs) {
+                        if !vc.steps.contains(&k) {
+                            continue;
+                        }
                         field(&mut vc.state).copy_from_slice(&read(v.snap)[dofs.clone()]);
                     }
                 }
                 Source::Vehicle { read, field } => {
                     for (vc, run) in self.vehicles.iter_mut().zip(v.traffic) {
+                        if !vc.steps.contains(&k) {
+                            continue;
+                        }
                         *field(&mut vc.state) = read(run, v.snap.time);
                     }
                 }
                 Source::Wheel { read, field } => {
                     for (vc, wheels) in self.vehicles.iter_mut().zip(&v.layout.wheels) {
+                        if !vc.steps.contains(&k) {
+                            continue;
+                        }
                         let values = &read(v.snap)[wheels.clone()];
                         for (wheel, value) in vc.contacts.wheels.iter_mut().zip(values) {
                             *field(wheel) = *value;
@@ -202,6 +220,9 @@ impl McapRecorder {
                 }
                 Source::WheelFlag { read, field } => {
                     for (vc, wheels) in self.vehicles.iter_mut().zip(&v.layout.wheels) {
+                        if !vc.steps.contains(&k) {
+                            continue;
+                        }
                         let values = &read(v.snap)[wheels.clone()];
                         for (wheel, value) in vc.contacts.wheels.iter_mut().zip(values) {
                             *field(wheel) = *value;
@@ -261,7 +282,7 @@ pub(crate) fn write_header(
 impl Sink for McapRecorder {
     fn step(&mut self, step: &StepRecord) -> Result<(), SinkError> {
         let v = &step.values;
-        self.fill(v);
+        self.fill(step.step, v);
         let t = time_ns(v.snap.time);
         let sink = &mut self.sink;
         sink.write(self.midspan_ch, t, &self.midspan)?;
@@ -269,7 +290,11 @@ impl Sink for McapRecorder {
         if let Some(pc) = &self.probes {
             sink.write(pc.ch, t, &pc.message)?;
         }
-        for vc in &self.vehicles {
+        for vc in self
+            .vehicles
+            .iter()
+            .filter(|vc| vc.steps.contains(&step.step))
+        {
             sink.write(vc.state_ch, t, &vc.state)?;
             sink.write(vc.contacts_ch, t, &vc.contacts)?;
         }

@@ -541,3 +541,148 @@ fn vbi_sweep_varies_the_traffic_flow_and_draws_a_seed_per_realisation() {
     assert!(o.status.success(), "{err}");
     assert!(err.contains("4 runs (0 resumed), 0 failed"), "{err}");
 }
+
+/// Recorded steps k of `0..=steps` in `window` (every `every`-th and the last).
+fn recorded_in(window: std::ops::Range<u64>, steps: u64, every: u64) -> u64 {
+    (window.start..window.end.min(steps + 1))
+        .filter(|k| k % every == 0 || *k == steps)
+        .count() as u64
+}
+
+/// A traffic recording holds each vehicle's channels only between its join
+/// and leave, and the tools read such recordings: `vbi info`, `vbi diff`
+/// (each vehicle paired over its window with a run of another method on
+/// the same steps), `vbi replay --mcap`.
+#[test]
+fn traffic_recordings_hold_each_vehicle_only_while_active() {
+    let dir = common::scratch("traffic_flow_windows");
+    let cfg = common::config_path("traffic-two-lane.toml");
+    let cfg = cfg.to_str().expect("path");
+    let short = "traffic.duration=20.0";
+    let (_, sc) = common::scenario("traffic-two-lane.toml", &[short]);
+    let traffic = sc.model.traffic.as_ref().expect("traffic");
+    let dt = format!("solver.dt={:e}", sc.dt);
+    let run = |out: &str, method: &str| {
+        let method = format!("solver.method=\"{method}\"");
+        let args = [
+            "run",
+            cfg,
+            "-o",
+            out,
+            "-q",
+            "--scene-rate",
+            "0",
+            "--set",
+            short,
+            "--set",
+            &dt,
+            "--set",
+            &method,
+        ];
+        let o = common::vbi(&args, &dir);
+        assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+        dir.join(out)
+    };
+    let a = run("coupled.mcap", "coupled");
+    let b = run("uncoupled.mcap", "uncoupled-modal");
+    let rec = vbi::replay::Recording::open(&a).expect("open");
+    let count = |topic: String| {
+        rec.channels()
+            .values()
+            .find(|c| c.topic == topic)
+            .map(|c| c.message_count)
+            .expect("channel")
+    };
+    let every = sc.record_every.max(1);
+    let all_steps = recorded_in(0..u64::MAX, sc.steps, every);
+    let n = traffic.generated.len();
+    let mut vehicle_messages = 0;
+    for i in 0..n {
+        let window = traffic.join_step(i, sc.dt)..traffic.leave_step(i, sc.dt);
+        let expected = recorded_in(window, sc.steps, every);
+        assert_eq!(
+            count(format!("/vehicles/{i}/state")),
+            expected,
+            "vehicle {i}"
+        );
+        assert_eq!(
+            count(format!("/vehicles/{i}/contacts")),
+            expected,
+            "vehicle {i}"
+        );
+        assert!(
+            expected > 0 && expected < all_steps,
+            "vehicle {i}: {expected}"
+        );
+        vehicle_messages += expected;
+    }
+    println!(
+        "{n} vehicles: {vehicle_messages} vehicle-state messages instead of {} ({all_steps} \
+         recorded steps each)",
+        n as u64 * all_steps
+    );
+    let (list, _) = traffic_of(&a);
+    assert_eq!(list.vehicles.len(), n);
+
+    let o = common::vbi(&["info", a.to_str().expect("path")], &dir);
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let info = String::from_utf8_lossy(&o.stdout);
+    assert!(info.contains("/vehicles/0/state"), "{info}");
+
+    let report = vbi::replay::diff(&a, &b, &vbi::replay::DiffOptions::default()).expect("diff");
+    let z = |i: usize| {
+        report
+            .fields
+            .iter()
+            .find(|f| f.topic == format!("/vehicles/{i}/state") && f.field == "z[0]")
+            .expect("z[0] compared")
+    };
+    for i in 0..n {
+        let f = z(i);
+        assert_eq!(f.figures.missing, [0, 0], "vehicle {i}: {f:?}");
+        assert_eq!(
+            f.figures.samples,
+            count(format!("/vehicles/{i}/state")),
+            "vehicle {i}"
+        );
+    }
+    let o = common::vbi(
+        &[
+            "diff",
+            a.to_str().expect("a"),
+            b.to_str().expect("b"),
+            "--topic",
+            "/vehicles/*",
+        ],
+        &dir,
+    );
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        common::stderr(&o)
+    );
+
+    let replayed = dir.join("replay.mcap");
+    let o = common::vbi(
+        &[
+            "replay",
+            a.to_str().expect("a"),
+            b.to_str().expect("b"),
+            "--mcap",
+            replayed.to_str().expect("out"),
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let out = vbi::replay::Recording::open(&replayed).expect("replayed recording");
+    assert!(out
+        .channels()
+        .values()
+        .any(|c| c.topic.ends_with("/vehicles/0/state") && c.message_count > 0));
+    println!(
+        "coupled vs uncoupled-modal: {} fields compared, worst {} ratio {:.3e}",
+        report.fields.len(),
+        report.fields[0].name(),
+        report.fields[0].ratio
+    );
+}
