@@ -220,13 +220,7 @@ impl ContactState {
 pub(crate) fn bilateral_gaps_into(contacts: &[ContactRef], snap: &mut Snapshot) {
     for (ci, c) in contacts.iter().enumerate() {
         snap.gap[ci] = if c.is_tyre {
-            let o = c.dof_offset;
-            let u: f64 = c
-                .ell
-                .iter()
-                .zip(&snap.z[o..o + c.ndv])
-                .map(|(l, z)| l * z)
-                .sum();
+            let u = c.spring_end(&snap.z);
             (u - snap.deck_displacement[ci] - snap.roughness[ci]).max(0.0)
         } else {
             0.0

@@ -81,6 +81,19 @@ pub(crate) struct ContactRef {
     pub is_tyre: bool,
 }
 
+impl ContactRef {
+    /// ℓᵀ z: the tyre's spring end (or its rate, for a velocity vector) from
+    /// the vehicle part `z` of a state (all vehicles, flat order).
+    pub fn spring_end(&self, z: &[f64]) -> f64 {
+        let o = self.dof_offset;
+        self.ell
+            .iter()
+            .zip(&z[o..o + self.ndv])
+            .map(|(l, z)| l * z)
+            .sum()
+    }
+}
+
 impl Problem {
     /// Number of modes r.
     pub fn mode_count(&self) -> usize {

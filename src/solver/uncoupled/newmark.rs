@@ -247,14 +247,7 @@ impl VehicleSubsystems {
     pub fn compression_into(&self, contacts: &[ContactRef], base: &[f64], out: &mut [f64]) {
         for (ci, c) in contacts.iter().enumerate() {
             out[ci] = if c.is_tyre {
-                let o = c.dof_offset;
-                let u: f64 = c
-                    .ell
-                    .iter()
-                    .zip(&self.z1[o..o + c.ndv])
-                    .map(|(l, z)| l * z)
-                    .sum();
-                base[ci] - u
+                base[ci] - c.spring_end(&self.z1)
             } else {
                 0.0
             };
@@ -308,18 +301,8 @@ impl VehicleSubsystems {
                 continue;
             }
             let o = c.dof_offset;
-            let u: f64 = c
-                .ell
-                .iter()
-                .zip(&self.z[o..o + c.ndv])
-                .map(|(l, z)| l * z)
-                .sum();
-            let u_dot: f64 = c
-                .ell
-                .iter()
-                .zip(&self.z_dot[o..o + c.ndv])
-                .map(|(l, z)| l * z)
-                .sum();
+            let u = c.spring_end(&self.z);
+            let u_dot = c.spring_end(&self.z_dot);
             // Tyre part of K Z + C Ż added back, then the contact force itself.
             let tyre = c.kt * u + c.ct * u_dot;
             for (k, l) in c.ell.iter().enumerate() {
