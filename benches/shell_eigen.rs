@@ -8,8 +8,8 @@
 mod common;
 
 use std::time::Instant;
-use vbi::model::fem::{shell_deck, ShellSection};
-use vbi::model::plate::PlateEdges;
+use vbi::model::bridge::fem::{shell_deck, ShellSection};
+use vbi::model::bridge::plate::PlateEdges;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<usize> = common::args()

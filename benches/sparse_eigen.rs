@@ -7,8 +7,8 @@
 //! with the dense solver as the reference where it still fits.
 
 use std::time::Instant;
+use vbi::model::bridge::plate::{PlateEdges, PlateModel, PlateSection};
 use vbi::model::modal::ModalBasis;
-use vbi::model::plate::{PlateEdges, PlateModel, PlateSection};
 use vbi::model::sparse_modes::{lowest_modes, sparse_from_triplets};
 
 fn main() -> anyhow::Result<()> {

@@ -10,10 +10,10 @@ use super::build::Model;
 use super::load::{ConfigError, LoadedConfig};
 use super::roughness::roughness;
 use super::vehicles::vehicle_run;
-use crate::model::fe_matrices::FullModel;
+use crate::model::bridge::fe_matrices::FullModel;
+use crate::model::bridge::{Deck, ShapeSample};
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
-use crate::model::{Deck, ShapeSample};
 use crate::solver::probe::{InfluenceFn, MidspanProbe};
 use crate::solver::problem::Problem;
 

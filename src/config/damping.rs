@@ -4,7 +4,7 @@
 use super::build::check_non_negative;
 use super::load::{ConfigError, LoadedConfig};
 use super::schema::*;
-use crate::model::fe_matrices::FullDamping;
+use crate::model::bridge::fe_matrices::FullDamping;
 use crate::model::modal::{ModalBasis, RayleighDamping};
 
 /// The modal damping 2ξ_jω_j of the kept modes and the damping the full FE

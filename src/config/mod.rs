@@ -1,20 +1,17 @@
 //! Configuration: TOML files (unknown keys denied) with `--set` overrides,
 //! turned into a validated [`build::Scenario`].
 //!
-//! One file per concept: the bridge kinds (`bridge` dispatches to `beam`,
-//! [`plate`], [`fem`]),
+//! One file per concept: the bridge kinds (`bridge` dispatches to its
+//! `beam`, [`bridge::plate`] and [`bridge::fem`], mirroring `model::bridge`),
 //! `damping`, `vehicles`, `roughness`, `time_step`, `probes`, and
 //! `assemble`, the one tail every bridge kind ends in (traffic → problem →
 //! roughness → probe).
 
 mod assemble;
-mod beam;
-mod bridge;
+pub mod bridge;
 pub mod build;
 mod damping;
-pub mod fem;
 pub mod load;
-pub mod plate;
 mod probes;
 pub mod reuse;
 mod roughness;

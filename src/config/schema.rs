@@ -12,7 +12,7 @@ pub struct Config {
     pub name: Option<String>,
     /// The bridge, checked against its `type` in [`super::build`]:
     /// [`BridgeConfig`] for `beam` (the default), [`PlateBridgeConfig`] for `plate`,
-    /// [`super::fem::ShellBridgeConfig`] for `shell`, [`super::fem::GirderBridgeConfig`] for `girder`.
+    /// [`super::bridge::fem::ShellBridgeConfig`] for `shell`, [`super::bridge::fem::GirderBridgeConfig`] for `girder`.
     pub bridge: toml::Table,
     /// One table per vehicle (`[[vehicles]]`); each is checked against its `type`.
     /// Empty (absent) only with `[traffic]`.
@@ -58,7 +58,7 @@ pub struct BridgeConfig {
     /// One support per station (span ends), `pinned`, `roller` or `fixed`;
     /// default: pinned at the left end, rollers elsewhere.
     #[serde(default)]
-    pub supports: Option<Vec<crate::model::beam::Support>>,
+    pub supports: Option<Vec<crate::model::bridge::beam::Support>>,
     /// Number of modes r kept in the modal basis.
     pub modes: usize,
     /// Young's modulus E [Pa] (with `I`, or give `EI`).
@@ -544,16 +544,16 @@ fn default_plate_elements_y() -> usize {
 pub struct PlateSupportsConfig {
     /// Edge x = 0 (default simple).
     #[serde(default = "simple_edge")]
-    pub start: crate::model::plate::EdgeSupport,
+    pub start: crate::model::bridge::plate::EdgeSupport,
     /// Edge x = L (default simple).
     #[serde(default = "simple_edge")]
-    pub end: crate::model::plate::EdgeSupport,
+    pub end: crate::model::bridge::plate::EdgeSupport,
     /// Edge y = +b/2 (default free).
     #[serde(default = "free_edge")]
-    pub left: crate::model::plate::EdgeSupport,
+    pub left: crate::model::bridge::plate::EdgeSupport,
     /// Edge y = −b/2 (default free).
     #[serde(default = "free_edge")]
-    pub right: crate::model::plate::EdgeSupport,
+    pub right: crate::model::bridge::plate::EdgeSupport,
 }
 
 impl Default for PlateSupportsConfig {
@@ -567,12 +567,12 @@ impl Default for PlateSupportsConfig {
     }
 }
 
-fn simple_edge() -> crate::model::plate::EdgeSupport {
-    crate::model::plate::EdgeSupport::Simple
+fn simple_edge() -> crate::model::bridge::plate::EdgeSupport {
+    crate::model::bridge::plate::EdgeSupport::Simple
 }
 
-fn free_edge() -> crate::model::plate::EdgeSupport {
-    crate::model::plate::EdgeSupport::Free
+fn free_edge() -> crate::model::bridge::plate::EdgeSupport {
+    crate::model::bridge::plate::EdgeSupport::Free
 }
 
 /// `type = "car-7dof"` (seed Figure 2, Table 4): body in bounce, pitch, roll

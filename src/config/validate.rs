@@ -11,12 +11,12 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use super::bridge::fem::{GirderBridgeConfig, ShellBridgeConfig};
 use super::build::bridge_keys;
-use super::fem::{GirderBridgeConfig, ShellBridgeConfig};
 use super::load::{ConfigError, LoadedConfig};
 use super::schema::{BridgeConfig, Continuity, PlateBridgeConfig};
+use crate::model::bridge::fem::{DENSE_LIMIT, NODE_DOFS};
 use crate::model::budget::{Bytes, Estimate};
-use crate::model::fem::{DENSE_LIMIT, NODE_DOFS};
 
 /// Default memory limit: this fraction of the machine's physical memory.
 pub const DEFAULT_FRACTION: f64 = 0.5;
@@ -163,8 +163,8 @@ fn bridge_size(cfg: &LoadedConfig) -> Result<BridgeSize, ConfigError> {
         Some("plate") => {
             let b: PlateBridgeConfig = cfg.parse_table("bridge", table())?;
             let ny = at_least_one("bridge.elements_y", b.elements_y)?;
-            let spans = super::plate::span_lengths(cfg, &b)?;
-            let columns = super::plate::span_columns(cfg, &b.elements_x, &spans)?;
+            let spans = super::bridge::plate::span_lengths(cfg, &b)?;
+            let columns = super::bridge::plate::span_columns(cfg, &b.elements_x, &spans)?;
             let lines_x = match b.continuity {
                 Continuity::Continuous => columns
                     .iter()

@@ -10,7 +10,7 @@
 //! The terms, in f64 words of 8 bytes:
 //!
 //! - dense modes ([`super::modal::ModalBasis::compute`], beams, plates,
-//!   FE decks up to [`super::fem::DENSE_LIMIT`] dofs): K, M, the Cholesky
+//!   FE decks up to [`super::bridge::fem::DENSE_LIMIT`] dofs): K, M, the Cholesky
 //!   factor, the reduced matrix, its eigenvectors and the solver's
 //!   workspace: [`DENSE_COPIES`] N × N matrices;
 //! - sparse modes ([`super::sparse_modes::lowest_modes`]): the triplets and

@@ -1,10 +1,10 @@
 //! The assembled problem every stepper solves: modal bridge, deck geometry,
 //! roughness and the vehicles with their motion. Built once, borrowed by steppers.
 
+use crate::model::bridge::Deck;
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
 use crate::model::vehicle::{ContactLaw, Vehicle};
-use crate::model::Deck;
 
 /// A vehicle and how it travels: constant speed along a lane.
 #[derive(Clone, Debug)]
@@ -54,9 +54,9 @@ pub struct Problem {
     /// Vehicles and their motion.
     pub traffic: Vec<VehicleRun>,
     /// The bridge's finite-element matrices on the free dofs (same numbering as
-    /// the deck's [`crate::model::ShapeSample`]s), for the `uncoupled-full`
+    /// the deck's [`crate::model::bridge::ShapeSample`]s), for the `uncoupled-full`
     /// method; `None` for a deck model that does not provide them.
-    pub fe: Option<crate::model::fe_matrices::FullModel>,
+    pub fe: Option<crate::model::bridge::fe_matrices::FullModel>,
 }
 
 /// One contact point of the whole problem, flattened.

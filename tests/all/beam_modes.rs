@@ -6,9 +6,9 @@
 use std::f64::consts::PI;
 
 use faer::{Mat, Side};
-use vbi::model::beam::{BeamError, BeamModel, BeamSection, Support};
+use vbi::model::bridge::beam::{BeamError, BeamModel, BeamSection, Support};
+use vbi::model::bridge::ShapeSample;
 use vbi::model::modal::{ModalBasis, ModalDamping, RayleighDamping};
-use vbi::model::ShapeSample;
 
 /// Example 1's beam (seed paper): L = 1.1938 m, E = 10.48e10 Pa,
 /// I = 0.9448e-8 m⁴, A = 0.51e-2 m², ρ = 2960.2 kg/m³.

@@ -12,8 +12,8 @@ use crate::common;
 
 use nalgebra::{DMatrix, DVector};
 use vbi::config::Scenario;
+use vbi::model::bridge::ShapeSample;
 use vbi::model::vehicle::ContactLaw;
-use vbi::model::ShapeSample;
 
 const ALPHAS: [f64; 6] = [0.31, 1.0, 1.5, 2.0, 2.5, 3.0];
 const PAPER_CASE1: [f64; 6] = [1.266, 1.396, 1.603, 1.685, 1.667, 1.610];

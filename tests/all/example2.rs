@@ -12,8 +12,8 @@ use crate::common;
 
 use nalgebra::DVector;
 use vbi::config::Scenario;
+use vbi::model::bridge::ShapeSample;
 use vbi::model::vehicle::ContactLaw;
-use vbi::model::ShapeSample;
 use vbi::solver::coupled::CoupledStepper;
 use vbi::solver::Stepper;
 

@@ -6,13 +6,13 @@
 
 use crate::common;
 
-use vbi::model::fem::{girder_bridge, FrameSection, GirderLayout, ShellSection};
-use vbi::model::ShapeSample;
+use vbi::model::bridge::fem::{girder_bridge, FrameSection, GirderLayout, ShellSection};
+use vbi::model::bridge::ShapeSample;
 
 /// Two uneven continuous spans (30 m in 10 elements, 20 m in 10): the
 /// deck's elements are 3 m and 2 m long, so the bucket grid is finer than
 /// some elements.
-fn uneven() -> vbi::model::fem::FemBridge {
+fn uneven() -> vbi::model::bridge::fem::FemBridge {
     girder_bridge(&GirderLayout {
         spans: vec![30.0, 20.0],
         width: 8.0,
@@ -39,7 +39,7 @@ fn uneven() -> vbi::model::fem::FemBridge {
     .unwrap()
 }
 
-fn w(b: &vbi::model::fem::FemBridge, u: &[f64], x: f64, y: f64) -> (f64, f64) {
+fn w(b: &vbi::model::bridge::fem::FemBridge, u: &[f64], x: f64, y: f64) -> (f64, f64) {
     let mut s = ShapeSample::EMPTY;
     assert!(
         b.deck.shape_at_into(x, y, &mut s),

@@ -8,10 +8,10 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
-use vbi::model::beam::{BeamModel, BeamSection, Support};
-use vbi::model::fem::dof::{RX, RY, RZ, U, V, W};
-use vbi::model::fem::frame::FRAME_DOFS;
-use vbi::model::fem::{FemMesh, FemModel, FrameElement, FrameSection};
+use vbi::model::bridge::beam::{BeamModel, BeamSection, Support};
+use vbi::model::bridge::fem::dof::{RX, RY, RZ, U, V, W};
+use vbi::model::bridge::fem::frame::FRAME_DOFS;
+use vbi::model::bridge::fem::{FemMesh, FemModel, FrameElement, FrameSection};
 use vbi::model::modal::ModalBasis;
 
 /// A steel box member (illustrative): I_z = 4 I_y and a large torsion

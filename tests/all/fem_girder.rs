@@ -7,8 +7,8 @@
 use crate::common;
 
 use std::f64::consts::PI;
-use vbi::model::fem::{girder_bridge, FemBridge, FrameSection, GirderLayout, ShellSection};
-use vbi::model::ShapeSample;
+use vbi::model::bridge::fem::{girder_bridge, FemBridge, FrameSection, GirderLayout, ShellSection};
+use vbi::model::bridge::ShapeSample;
 
 const CONFIG: &str = "two-girder.toml";
 

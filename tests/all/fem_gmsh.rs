@@ -6,7 +6,7 @@
 use crate::common;
 
 use std::fmt::Write;
-use vbi::model::fem::{
+use vbi::model::bridge::fem::{
     girder_bridge, mesh_from_msh, FemModel, FrameGroup, FrameSection, GirderLayout, MshGroups,
     ShellSection,
 };
@@ -131,7 +131,7 @@ fn msh_file_gives_the_generators_model() {
     let text = msh_text();
     let mesh = mesh_from_msh(text.as_bytes(), &groups()).unwrap();
     let model = FemModel::new(mesh).unwrap();
-    let deck = vbi::model::fem::FemDeck::new(&model, 0.0).unwrap();
+    let deck = vbi::model::bridge::fem::FemDeck::new(&model, 0.0).unwrap();
     assert_eq!(deck.element_count(), NX * NY, "every quad is a deck shell");
     let generated = girder_bridge(&GirderLayout {
         spans: vec![L],

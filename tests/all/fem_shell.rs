@@ -12,9 +12,9 @@ use crate::common;
 use common::levy::levy_modes;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
-use vbi::model::fem::shell::{ShellElement, CORNERS, NODE_DOFS, SHELL_DOFS};
-use vbi::model::fem::{shell_deck, FemError, FemMesh, FemModel, ShellSection};
-use vbi::model::plate::{EdgeSupport, PlateEdges};
+use vbi::model::bridge::fem::shell::{ShellElement, CORNERS, NODE_DOFS, SHELL_DOFS};
+use vbi::model::bridge::fem::{shell_deck, FemError, FemMesh, FemModel, ShellSection};
+use vbi::model::bridge::plate::{EdgeSupport, PlateEdges};
 
 /// Example 2's deck (seed Figure 12, corrected density 350 kg/m³).
 const L: f64 = 80.0;

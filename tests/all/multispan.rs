@@ -10,9 +10,9 @@ use crate::common;
 
 use common::levy::levy_modes;
 use std::f64::consts::PI;
-use vbi::model::beam::{BeamModel, BeamSection, Support};
-use vbi::model::plate::{PlateEdges, PlateModel, PlateSection, SimpleSpans};
-use vbi::model::{Deck, ShapeSample};
+use vbi::model::bridge::beam::{BeamModel, BeamSection, Support};
+use vbi::model::bridge::plate::{PlateEdges, PlateModel, PlateSection, SimpleSpans};
+use vbi::model::bridge::{Deck, ShapeSample};
 
 /// Example 2's plate section (seed Figure 12, corrected density).
 const SECTION: PlateSection = PlateSection {

@@ -13,11 +13,11 @@ use common::levy::{levy_modes, levy_shape};
 use faer::linalg::solvers::SelfAdjointEigen;
 use faer::{Mat, Side};
 use std::f64::consts::PI;
-use vbi::model::plate::element::{ELEMENT_DOFS, NODE_CORNERS, NODE_DOFS};
-use vbi::model::plate::{
+use vbi::model::bridge::plate::element::{ELEMENT_DOFS, NODE_CORNERS, NODE_DOFS};
+use vbi::model::bridge::plate::{
     BfsElement, EdgeSupport, PlateEdges, PlateError, PlateModel, PlateSection,
 };
-use vbi::model::ShapeSample;
+use vbi::model::bridge::ShapeSample;
 
 /// Example 2's plate (seed Figure 12) with the corrected density 350 kg/m³.
 const L: f64 = 80.0;

@@ -18,7 +18,7 @@ use std::process::Command;
 
 use prost::Message;
 use vbi::config::Scenario;
-use vbi::model::ShapeSample;
+use vbi::model::bridge::ShapeSample;
 use vbi::record::proto::foxglove::{FrameTransform, FrameTransforms, SceneEntity, SceneUpdate};
 use vbi::record::proto::{MidspanDeflection, ModalState, VehicleState, WheelContacts};
 use vbi::record::Topic;

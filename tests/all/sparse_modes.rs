@@ -1,6 +1,6 @@
 //! Shift-invert Lanczos on sparse K, M against the dense generalized solver.
 
-use vbi::model::beam::{BeamModel, BeamSection, Support};
+use vbi::model::bridge::beam::{BeamModel, BeamSection, Support};
 use vbi::model::modal::ModalBasis;
 use vbi::model::sparse_modes::{lowest_modes, sparse_from_triplets};
 

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use vbi::model::{LineSegment, ShapeSample};
+use vbi::model::bridge::{LineSegment, ShapeSample};
 
 /// N_k and ∂N_k/∂x from a segment's cubics at x, by dof.
 fn from_segment(seg: &LineSegment, x: f64) -> Vec<(usize, f64, f64)> {

@@ -28,8 +28,8 @@
 
 use super::newmark::NewmarkConstants;
 use super::BridgeSubsystem;
-use crate::model::fe_matrices::{FullDamping, FullModel};
-use crate::model::ShapeSample;
+use crate::model::bridge::fe_matrices::{FullDamping, FullModel};
+use crate::model::bridge::ShapeSample;
 use crate::solver::dense::{cholesky_in_place, cholesky_solve};
 use crate::solver::problem::Problem;
 use crate::solver::SolverError;

@@ -44,11 +44,11 @@ pub mod full;
 pub mod modal;
 mod newmark;
 
-pub use crate::model::fe_matrices::{FullDamping, FullModel};
+pub use crate::model::bridge::fe_matrices::{FullDamping, FullModel};
 pub use full::FullBridge;
 pub use modal::ModalBridge;
 
-use crate::model::ShapeSample;
+use crate::model::bridge::ShapeSample;
 use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::{SolverError, Stepper};

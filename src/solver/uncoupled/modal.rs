@@ -10,8 +10,8 @@
 
 use super::newmark::NewmarkConstants;
 use super::BridgeSubsystem;
+use crate::model::bridge::ShapeSample;
 use crate::model::modal::ModalBasis;
-use crate::model::ShapeSample;
 use crate::solver::problem::Problem;
 
 use crate::solver::dense::dot;

@@ -9,7 +9,7 @@ use faer::{Mat, Side};
 
 use super::element::{hermite_1d, split, ELEMENT_DOFS};
 use super::{PlateError, PlateModel};
-use crate::model::{Deck, LineSegment, ShapeSample};
+use crate::model::bridge::{Deck, LineSegment, ShapeSample};
 
 impl PlateModel {
     /// The element (ex, ey) containing (x, y) and the local coordinates
@@ -37,7 +37,7 @@ impl PlateModel {
     }
 
     /// The element (of its span) of element column `ex`.
-    fn element_of_column(&self, ex: usize) -> crate::model::plate::BfsElement {
+    fn element_of_column(&self, ex: usize) -> crate::model::bridge::plate::BfsElement {
         let spans = self.spans();
         let k = spans
             .partition_point(|s| s.first_column + s.columns <= ex)

@@ -22,7 +22,7 @@ use faer::linalg::solvers::LltError;
 use faer::{Mat, Side};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
-use crate::model::beam::Triplet;
+use crate::model::bridge::beam::Triplet;
 use crate::model::modal::{ModalBasis, ModalError};
 use crate::model::sparse_modes::{lowest_modes, sparse_from_triplets};
 pub use deck::{FemDeck, FemInfluence};

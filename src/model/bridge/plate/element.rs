@@ -42,7 +42,7 @@ const GAUSS4: [(f64, f64); 4] = [
     (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
 ];
 
-pub use crate::model::hermite::hermite_1d;
+pub use crate::model::bridge::hermite::hermite_1d;
 
 /// The 1-D integrals over [0, h] that the element matrices are made of:
 /// `mass = ∫ H Hᵀ`, `slope = ∫ H′ H′ᵀ`, `curv = ∫ H″ H″ᵀ`, `mixed = ∫ H″ Hᵀ`.
@@ -158,9 +158,9 @@ impl BfsElement {
     /// The shape functions on the line η = `eta` across the element, as
     /// cubics in ξ: row k holds the coefficients of ξ⁰ … ξ³ of N_k(ξ, η)
     /// (the x Hermite cubic times the y Hermite value; see
-    /// [`crate::model::LineSegment`]).
+    /// [`crate::model::bridge::LineSegment`]).
     pub fn line_coefficients(&self, eta: f64) -> [[f64; 4]; ELEMENT_DOFS] {
-        let cx = crate::model::hermite::hermite_coefficients(self.hx);
+        let cx = crate::model::bridge::hermite::hermite_coefficients(self.hx);
         let (ny, _, _) = hermite_1d(eta, self.hy);
         let mut out = [[0.0; 4]; ELEMENT_DOFS];
         for (k, row) in out.iter_mut().enumerate() {

@@ -1,16 +1,21 @@
 //! The bridge kind of a config (`bridge.type`): one builder per kind, each
-//! ending in `assemble`, then the named `[[probes]]`.
+//! ending in `assemble`, then the named `[[probes]]`. The files mirror
+//! `model::bridge`.
 
-use super::build::Model;
-use super::load::{ConfigError, LoadedConfig};
+mod beam;
+pub mod fem;
+pub mod plate;
+
+use crate::config::build::Model;
+use crate::config::load::{ConfigError, LoadedConfig};
 
 /// Builds the physical model of a loaded config, with its `[[probes]]`.
 /// The whole config is checked first, the model's memory estimate included
-/// ([`super::validate`]).
+/// ([`crate::config::validate`]).
 pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
-    super::validate::validate(cfg, super::validate::memory_limit())?;
+    crate::config::validate::validate(cfg, crate::config::validate::memory_limit())?;
     let mut model = build_bridge_model(cfg)?;
-    model.probes = super::probes::point_probes(cfg, &model.problem)?;
+    model.probes = crate::config::probes::point_probes(cfg, &model.problem)?;
     Ok(model)
 }
 
@@ -22,9 +27,9 @@ fn build_bridge_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
         .get("type")
         .map_or(Some("beam"), |v| v.as_str());
     match kind {
-        Some("beam") => super::beam::build_beam_model(cfg),
-        Some("plate") => super::plate::build_plate_model(cfg),
-        Some(k @ ("shell" | "girder" | "mesh")) => super::fem::build_fem_model(cfg, k),
+        Some("beam") => beam::build_beam_model(cfg),
+        Some("plate") => plate::build_plate_model(cfg),
+        Some(k @ ("shell" | "girder" | "mesh")) => fem::build_fem_model(cfg, k),
         _ => Err(cfg.key_error(
             "bridge.type",
             format!(

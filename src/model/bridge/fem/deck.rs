@@ -13,8 +13,8 @@ use faer::{Conj, MatMut, Side};
 
 use super::shell::{bending_dof, ShellElement, ACM_DOFS, NODE_DOFS};
 use super::{FemError, FemModel};
+use crate::model::bridge::{Deck, ShapeSample};
 use crate::model::sparse_modes::sparse_from_triplets;
-use crate::model::{Deck, ShapeSample};
 
 /// One deck shell: its corner (x₀, y₀), sides, interpolation and free dofs.
 #[derive(Clone, Debug)]

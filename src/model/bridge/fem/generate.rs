@@ -6,7 +6,7 @@
 
 use super::dof::{RX, RY, U, V, W};
 use super::{FemDeck, FemError, FemMesh, FemModel, FrameSection, ShellSection};
-use crate::model::plate::{EdgeSupport, PlateEdges};
+use crate::model::bridge::plate::{EdgeSupport, PlateEdges};
 
 /// A generated bridge: the validated model and its deck surface.
 #[derive(Clone, Debug)]

@@ -12,9 +12,9 @@
 use faer::Mat;
 
 use super::{PlateError, PlateInfluence, PlateModel};
-use crate::model::beam::Triplet;
+use crate::model::bridge::beam::Triplet;
+use crate::model::bridge::{Deck, LineSegment, ShapeSample};
 use crate::model::modal::ModalBasis;
-use crate::model::{Deck, LineSegment, ShapeSample};
 
 /// Which span holds x, in O(1): a table of equal buckets no wider than the
 /// shortest span, so a bucket meets at most two spans and one comparison

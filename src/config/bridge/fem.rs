@@ -1,4 +1,4 @@
-//! Config → model for the 3-D bridges of [`crate::model::fem`]:
+//! Config → model for the 3-D bridges of [`crate::model::bridge::fem`]:
 //! `\[bridge\] type = "shell"` (a rectangular flat-shell deck) and
 //! `type = "girder"` (a shell deck on frame girders with rigid offsets,
 //! optionally continuous over several spans) and `type = "mesh"` (a Gmsh
@@ -9,17 +9,17 @@
 
 use serde::Deserialize;
 
-use super::assemble::{assemble, BridgeParts};
-use super::build::{check_positive, Model};
-use super::damping::modal_damping;
-use super::load::{ConfigError, LoadedConfig};
-use super::schema::{DampingConfig, PlateSupportsConfig};
-use crate::model::fe_matrices::FullModel;
-use crate::model::fem::{
+use crate::config::assemble::{assemble, BridgeParts};
+use crate::config::build::{check_positive, Model};
+use crate::config::damping::modal_damping;
+use crate::config::load::{ConfigError, LoadedConfig};
+use crate::config::schema::{DampingConfig, PlateSupportsConfig};
+use crate::model::bridge::fe_matrices::FullModel;
+use crate::model::bridge::fem::{
     girder_bridge, mesh_from_msh, shell_deck, FemBridge, FemDeck, FemModel, FrameGroup,
     FrameSection, GirderLayout, MshGroups, ShellSection,
 };
-use crate::model::plate::PlateEdges;
+use crate::model::bridge::plate::PlateEdges;
 
 /// `\[bridge\] type = "shell"`: a rectangular deck of flat shells (ACM plate +
 /// Q6 membrane), x ∈ [0, L], y ∈ [−b/2, b/2], mid-plane z = 0.
@@ -184,7 +184,7 @@ fn default_up() -> [f64; 3] {
 }
 
 /// `\[bridge\] type = "mesh"`: a Gmsh MSH 4.1 file whose physical groups are
-/// given meaning here (see [`crate::model::fem::gmsh`]).
+/// given meaning here (see [`crate::model::bridge::fem::gmsh`]).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshBridgeConfig {
@@ -219,7 +219,7 @@ pub struct MeshBridgeConfig {
 const DOF_KEYS: [&str; 6] = ["u", "v", "w", "rx", "ry", "rz"];
 
 fn build_mesh_bridge(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
-    let b: MeshBridgeConfig = cfg.parse_table("bridge", super::build::bridge_keys(cfg))?;
+    let b: MeshBridgeConfig = cfg.parse_table("bridge", crate::config::build::bridge_keys(cfg))?;
     let mut groups = MshGroups::default();
     for (name, d) in &b.shells {
         for (key, v) in [("thickness", d.thickness), ("E", d.e), ("rho", d.rho)] {
@@ -287,12 +287,13 @@ fn build_mesh_bridge(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
             format!("cannot read {}: {e}", path.display()),
         )
     })?;
-    let bridge_err = |e: crate::model::fem::FemError| cfg.key_error("bridge", e.to_string());
+    let bridge_err =
+        |e: crate::model::bridge::fem::FemError| cfg.key_error("bridge", e.to_string());
     let mesh =
         mesh_from_msh(&bytes, &groups).map_err(|e| cfg.key_error("bridge.file", e.to_string()))?;
     let model = FemModel::new(mesh).map_err(bridge_err)?;
     let deck = FemDeck::new(&model, b.deck_z).map_err(bridge_err)?;
-    let (x0, x1) = crate::model::Deck::x_range(&deck);
+    let (x0, x1) = crate::model::bridge::Deck::x_range(&deck);
     let (y0, y1) = deck.y_range();
     let probe = (
         b.probe_x.unwrap_or(0.5 * (x0 + x1)),
@@ -312,8 +313,9 @@ pub(super) fn build_fem_model(cfg: &LoadedConfig, kind: &str) -> Result<Model, C
     if kind == "mesh" {
         return build_mesh_bridge(cfg);
     }
-    let table = super::build::bridge_keys(cfg);
-    let bridge_err = |e: crate::model::fem::FemError| cfg.key_error("bridge", e.to_string());
+    let table = crate::config::build::bridge_keys(cfg);
+    let bridge_err =
+        |e: crate::model::bridge::fem::FemError| cfg.key_error("bridge", e.to_string());
     if kind == "shell" {
         let b: ShellBridgeConfig = cfg.parse_table("bridge", table)?;
         for (key, v) in [
@@ -429,7 +431,7 @@ fn finish(
     let (k_triplets, m_triplets) = model.stiffness_and_mass_triplets();
     let fe = FullModel::from_triplets(n_free, &k_triplets, &m_triplets, fe_damping)
         .map_err(|e| cfg.key_error("bridge", e.to_string()))?;
-    let range = crate::model::Deck::x_range(&deck);
+    let range = crate::model::bridge::Deck::x_range(&deck);
     let boxed = Box::new(deck.clone());
     assemble(
         cfg,

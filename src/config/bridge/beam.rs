@@ -2,13 +2,13 @@
 //! Euler–Bernoulli beam over its spans and supports, its modes, and the
 //! probe with its full-stiffness static influence line.
 
-use super::assemble::{assemble, BridgeParts};
-use super::build::{bridge_keys, check_positive, Model};
-use super::damping::modal_damping;
-use super::load::{ConfigError, LoadedConfig};
-use super::schema::BridgeConfig;
-use crate::model::beam::{BeamModel, BeamSection, Support};
-use crate::model::fe_matrices::FullModel;
+use crate::config::assemble::{assemble, BridgeParts};
+use crate::config::build::{bridge_keys, check_positive, Model};
+use crate::config::damping::modal_damping;
+use crate::config::load::{ConfigError, LoadedConfig};
+use crate::config::schema::BridgeConfig;
+use crate::model::bridge::beam::{BeamModel, BeamSection, Support};
+use crate::model::bridge::fe_matrices::FullModel;
 use crate::model::modal::ModalBasis;
 
 /// The model of a beam bridge (probes not yet attached).

@@ -3,16 +3,16 @@
 //! modes, and the probe at the deck centre with its full-stiffness static
 //! influence surface; the traffic is placed by `assemble`.
 
-use super::assemble::{assemble, BridgeParts};
-use super::build::{check_positive, Model};
-use super::damping::modal_damping;
-use super::load::{ConfigError, LoadedConfig};
-use super::schema::{Continuity, ElementsX, PlateBridgeConfig};
-use crate::model::beam::Triplet;
-use crate::model::fe_matrices::FullModel;
+use crate::config::assemble::{assemble, BridgeParts};
+use crate::config::build::{check_positive, Model};
+use crate::config::damping::modal_damping;
+use crate::config::load::{ConfigError, LoadedConfig};
+use crate::config::schema::{Continuity, ElementsX, PlateBridgeConfig};
+use crate::model::bridge::beam::Triplet;
+use crate::model::bridge::fe_matrices::FullModel;
+use crate::model::bridge::plate::{PlateEdges, PlateError, PlateModel, PlateSection, SimpleSpans};
+use crate::model::bridge::Deck;
 use crate::model::modal::ModalBasis;
-use crate::model::plate::{PlateEdges, PlateError, PlateModel, PlateSection, SimpleSpans};
-use crate::model::Deck;
 use crate::solver::probe::InfluenceFn;
 
 /// The plate deck of a config: one plate (continuous over its piers when
@@ -68,7 +68,7 @@ impl PlateDeck {
 
 /// The span lengths of `[bridge]`: `spans`, or one span of `length`; with
 /// both, they must agree.
-pub(super) fn span_lengths(
+pub(in crate::config) fn span_lengths(
     cfg: &LoadedConfig,
     b: &PlateBridgeConfig,
 ) -> Result<Vec<f64>, ConfigError> {
@@ -107,7 +107,7 @@ pub(super) fn span_lengths(
 /// Elements along x in each span: given per span, or the whole deck's
 /// count shared in proportion to the span lengths, which must come out
 /// whole so that a mesh line falls on every pier.
-pub(super) fn span_columns(
+pub(in crate::config) fn span_columns(
     cfg: &LoadedConfig,
     elements: &ElementsX,
     spans: &[f64],
@@ -164,7 +164,7 @@ pub(super) fn span_columns(
 
 /// Builds the model of a config whose `bridge.type` is `plate`.
 pub(super) fn build_plate_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
-    let b: PlateBridgeConfig = cfg.parse_table("bridge", super::build::bridge_keys(cfg))?;
+    let b: PlateBridgeConfig = cfg.parse_table("bridge", crate::config::build::bridge_keys(cfg))?;
     let spans = span_lengths(cfg, &b)?;
     for (key, v) in [
         ("bridge.width", b.width),

@@ -13,7 +13,7 @@
 //! (x, y) = (0, −b/2); each carries (w, w_x, w_y, w_xy). Constrained dofs are
 //! removed and the rest numbered node by node.
 
-use crate::model::beam::Triplet;
+use crate::model::bridge::beam::Triplet;
 use faer::Mat;
 use serde::Deserialize;
 
