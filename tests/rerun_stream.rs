@@ -7,7 +7,7 @@
 
 mod common;
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use vbi::replay::relog::run_inputs;
 use vbi::replay::{DiffOptions, FieldTable, Flattener, Recording};
@@ -239,4 +239,70 @@ fn vbi_run_rerun_save_writes_a_verified_stream_on_the_replay_paths() {
         live.len(),
         replay.len()
     );
+}
+
+/// Rows per entity path of the scalar chunks in an `.rrd`, summed over its
+/// chunks (`rerun rrd print`: `Chunk(…) with N rows (…) - /PATH - data columns: […]`).
+fn scalar_rows(rrd: &Path) -> BTreeMap<String, u64> {
+    let (ok, text) = rerun_cli(&["rrd", "print"], &[rrd]);
+    assert!(ok, "rerun rrd print: {text}");
+    let mut rows = BTreeMap::new();
+    for line in text.lines() {
+        if !(line.starts_with("Chunk(") && line.contains("Scalars")) {
+            continue;
+        }
+        let parsed = line.split_once(" with ").and_then(|(_, rest)| {
+            let (n, rest) = rest.split_once(" rows")?;
+            let (_, rest) = rest.split_once(" - /")?;
+            let (path, _) = rest.split_once(" - data columns")?;
+            Some((path.to_owned(), n.trim().parse::<u64>().ok()?))
+        });
+        let (path, n) = parsed.unwrap_or_else(|| panic!("unexpected chunk line: {line}"));
+        *rows.entry(path).or_insert(0) += n;
+    }
+    rows
+}
+
+/// A traffic run streams each vehicle only from its join to its leave, as
+/// its MCAP records it: a vehicle's series hold exactly the recorded steps
+/// of its window, the bridge's every recorded step.
+#[test]
+fn a_traffic_stream_holds_each_vehicle_only_while_it_is_active() {
+    let dir = common::scratch("rerun-traffic");
+    let short = ["traffic.duration=20.0"];
+    let (mcap, rrd) = (dir.join("t.mcap"), dir.join("t.rrd"));
+    run("traffic-two-lane.toml", &short, &mcap, &rrd);
+    let (ok, text) = rerun_cli(&["rrd", "verify"], &[&rrd]);
+    assert!(ok, "rerun rrd verify: {text}");
+    let (_, sc) = common::scenario("traffic-two-lane.toml", &short);
+    let traffic = sc.model.traffic.as_ref().expect("traffic");
+    let every = sc.record_every.max(1);
+    let recorded = |w: std::ops::Range<u64>| {
+        (w.start..w.end.min(sc.steps + 1))
+            .filter(|k| k % every == 0 || *k == sc.steps)
+            .count() as u64
+    };
+    let rows = scalar_rows(&rrd);
+    let all = recorded(0..u64::MAX);
+    assert_eq!(
+        rows.get("bridge/midspan/displacement"),
+        Some(&all),
+        "{rows:?}"
+    );
+    let n = traffic.generated.len();
+    assert!(n >= 3, "{n} vehicles");
+    for i in 0..n {
+        let expected = recorded(traffic.join_step(i, sc.dt)..traffic.leave_step(i, sc.dt));
+        assert!(
+            expected > 0 && expected < all,
+            "vehicle {i}: {expected} of {all}"
+        );
+        for path in [
+            format!("vehicles/{i}/contacts/force/0"),
+            format!("vehicles/{i}/state/z/0"),
+        ] {
+            assert_eq!(rows.get(&path), Some(&expected), "{path}");
+        }
+    }
+    println!("{n} vehicles, each streamed over its own window of the {all} recorded steps");
 }

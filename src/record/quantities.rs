@@ -413,6 +413,18 @@ impl Series {
         }
     }
 
+    /// The vehicle this series belongs to (`None` for the bridge's and the
+    /// named points' series).
+    pub fn vehicle(&self) -> Option<usize> {
+        match self.quantity.source {
+            Source::Midspan { .. } | Source::Modal { .. } | Source::Point { .. } => None,
+            Source::Dofs { .. }
+            | Source::Vehicle { .. }
+            | Source::Wheel { .. }
+            | Source::WheelFlag { .. } => Some(self.owner),
+        }
+    }
+
     /// The channel of this series.
     pub fn topic(&self) -> Topic {
         self.quantity.topic(self.owner)
@@ -430,6 +442,16 @@ impl Series {
             }
             Source::Wheel { .. } | Source::WheelFlag { .. } => format!("wheels[{i}].{f}"),
         }
+    }
+}
+
+/// Steps `[first, end)` at which vehicle `i` of `scenario` is recorded and
+/// streamed: a traffic vehicle's from its join to its leave (it is not in the
+/// supersystem otherwise), every step for a vehicle of `[[vehicles]]`.
+pub fn vehicle_steps(scenario: &Scenario, i: usize) -> std::ops::Range<u64> {
+    match &scenario.model.traffic {
+        Some(t) => t.join_step(i, scenario.dt)..t.leave_step(i, scenario.dt),
+        None => 0..u64::MAX,
     }
 }
 

@@ -6,7 +6,7 @@ use super::proto::{
     DeckProbes, MidspanDeflection, ModalState, ProbeSample, RunSummary, SolverIterations,
     VehicleState, WheelContact, WheelContacts,
 };
-use super::quantities::{Source, StepValues, QUANTITIES};
+use super::quantities::{vehicle_steps, Source, StepValues, QUANTITIES};
 use super::sink::{SceneFrame, Sink, SinkError, StepRecord};
 use super::topics::{time_ns, RUN_METADATA};
 use super::{ChannelId, McapSink, RecordError, Topic};
@@ -93,10 +93,7 @@ impl McapRecorder {
                 })
                 .collect();
             wheel += nt;
-            let steps = match &scenario.model.traffic {
-                Some(t) => t.join_step(i, scenario.dt)..t.leave_step(i, scenario.dt),
-                None => 0..u64::MAX,
-            };
+            let steps = vehicle_steps(scenario, i);
             vehicles.push(VehicleChannels {
                 steps,
                 state_ch: sink.add_topic(Topic::VehicleState(i))?,

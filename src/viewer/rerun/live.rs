@@ -7,6 +7,12 @@
 //! paths; named deck probes go to `bridge/probes/<quantity>/<name>`. Fields
 //! that never change over a run (the probe's x, a vehicle's
 //! speed, static wheel loads) are left to the MCAP.
+//!
+//! The bridge's series share one set of columns; each vehicle has its own,
+//! sent only over the steps it is recorded (a traffic vehicle's join to its
+//! leave, as in the MCAP), so a long traffic run streams the vehicles near
+//! the deck, not the whole list. A vehicle's buffers exist only inside its
+//! window: a thousand-vehicle traffic never holds a thousand batches.
 
 use super::blueprint::run_blueprint;
 use super::columns::{SeriesColumns, DEFAULT_BATCH};
@@ -18,19 +24,73 @@ use super::{
 use crate::config::Scenario;
 use crate::record::proto::foxglove::SceneUpdate;
 use crate::record::proto::RunSummary;
-use crate::record::quantities::{self, Series};
+use crate::record::quantities::{self, vehicle_steps, Series};
 use crate::record::{SceneFrame, Sink, SinkError, StepRecord, Topic};
 use crate::viewer::paths::entity_path;
 use crate::viewer::RerunTarget;
-use ::rerun::{RecordingStream, TextDocument, ViewCoordinates};
+use ::rerun::{RecordingStream, SeriesLines, TextDocument, ViewCoordinates};
+use std::ops::Range;
 
 /// A run's Rerun stream: the [`Sink`] behind `vbi run --rerun`.
 pub struct RerunSink {
     rec: RecordingStream,
     target: String,
+    /// The bridge's series, then one group per vehicle.
+    groups: Vec<SeriesGroup>,
+}
+
+/// Series sent over one window of steps, sharing one time column.
+struct SeriesGroup {
+    /// Steps `[first, end)` at which the group is sent.
+    steps: Range<u64>,
     /// The live series, in push order.
     series: Vec<Series>,
-    columns: SeriesColumns,
+    /// Their entity paths and styles, logged when the window opens.
+    styled: Vec<(String, SeriesLines)>,
+    /// The columns while the window is open.
+    columns: Option<SeriesColumns>,
+}
+
+impl SeriesGroup {
+    /// Appends step `step` if it lies in the window: opens the columns on the
+    /// window's first step, sends and drops them on the first step after it.
+    fn push_step(
+        &mut self,
+        rec: &RecordingStream,
+        target: &str,
+        step: &StepRecord,
+    ) -> Result<(), RerunError> {
+        if !self.steps.contains(&step.step) {
+            if step.step >= self.steps.end {
+                self.close(rec)?;
+            }
+            return Ok(());
+        }
+        let columns = match &mut self.columns {
+            Some(c) => c,
+            None => {
+                let styled = std::mem::take(&mut self.styled);
+                let window =
+                    usize::try_from(self.steps.end - self.steps.start).unwrap_or(usize::MAX);
+                let batch = DEFAULT_BATCH.min(window);
+                self.columns
+                    .insert(SeriesColumns::new(rec, target, styled, batch)?)
+            }
+        };
+        columns.row(step.values.snap.time, step.step as i64);
+        for s in &self.series {
+            columns.push(s.value(&step.values));
+        }
+        columns.flush_if_full(rec)
+    }
+
+    /// Sends what is buffered and frees the buffers.
+    fn close(&mut self, rec: &RecordingStream) -> Result<(), RerunError> {
+        match self.columns.take() {
+            Some(mut c) => c.flush(rec),
+            None => Ok(()),
+        }
+    }
 }
 
 /// The live series of `scenario` (every live quantity of the table), in push order.
@@ -114,19 +174,34 @@ impl RerunSink {
             first_wheel.push(wheels);
             wheels += r.vehicle.contacts.len();
         }
-        let styled = live_series(scenario)
-            .into_iter()
-            .map(|(path, field)| {
-                let lines = series_style(&path, &field, None, "", &first_wheel, wheels);
-                (path, lines)
+        let style = |s: &Series| {
+            let field = s.field_path(scenario);
+            let path = entity_path("", &s.topic().name(), &field);
+            let lines = series_style(&path, &field, None, "", &first_wheel, wheels);
+            (path, lines)
+        };
+        let all = live(scenario);
+        let owners = std::iter::once(None).chain((0..vehicles).map(Some));
+        let groups = owners
+            .map(|owner| {
+                let series: Vec<Series> = all
+                    .iter()
+                    .filter(|s| s.vehicle() == owner)
+                    .copied()
+                    .collect();
+                SeriesGroup {
+                    steps: owner.map_or(0..u64::MAX, |i| vehicle_steps(scenario, i)),
+                    styled: series.iter().map(style).collect(),
+                    series,
+                    columns: None,
+                }
             })
+            .filter(|g| !g.series.is_empty())
             .collect();
-        let columns = SeriesColumns::new(&rec, &target, styled, DEFAULT_BATCH)?;
         Ok(Self {
             rec,
             target,
-            series: live(scenario),
-            columns,
+            groups,
         })
     }
 
@@ -135,13 +210,10 @@ impl RerunSink {
     /// # Errors
     /// [`RerunError::Write`].
     pub fn push_step(&mut self, step: &StepRecord) -> Result<(), RerunError> {
-        let v = &step.values;
-        let c = &mut self.columns;
-        c.row(v.snap.time, step.step as i64);
-        for s in &self.series {
-            c.push(s.value(v));
+        for group in &mut self.groups {
+            group.push_step(&self.rec, &self.target, step)?;
         }
-        c.flush_if_full(&self.rec)
+        Ok(())
     }
 
     /// Logs the scene as last updated, at time `t` [s], step `step`.
@@ -165,7 +237,9 @@ impl RerunSink {
     /// # Errors
     /// [`RerunError::Write`].
     pub fn close(mut self, summary: &RunSummary) -> Result<(), RerunError> {
-        self.columns.flush(&self.rec)?;
+        for group in &mut self.groups {
+            group.close(&self.rec)?;
+        }
         let text = summary_text(summary);
         self.rec
             .log_static(
