@@ -10,7 +10,10 @@
 //!
 //! Figures: `step/traffic/active`, `step/traffic/all-active` [µs/step] and
 //! the wall time of the whole hour; `step/traffic/uncoupled-modal/active`,
-//! the same hour stepped by `uncoupled-modal` with the active set.
+//! the same hour stepped by `uncoupled-modal` with the active set; and
+//! `events/<method>`: what the joins and leaves cost (each builds the
+//! method's stepper for the new set), as a share of the hour, for every
+//! method.
 
 use std::time::Instant;
 
@@ -111,6 +114,20 @@ fn main() {
         per_step_all / per_step_active
     );
 
+    // Joins and leaves: each builds a stepper for the new set (the steps
+    // between allocate nothing); timed here apart from the steps.
+    for method in [
+        "coupled",
+        "coupled-implicit",
+        "uncoupled-modal",
+        "uncoupled-full",
+    ] {
+        let set = format!("solver.method=\"{method}\"");
+        let dt = format!("solver.dt={:e}", scenario.dt);
+        let sc = hour(&[&set, &dt]);
+        event_cost(method, &sc);
+    }
+
     // The same hour by the uncoupled iteration, at the same Δt.
     let dt = format!("solver.dt={:e}", scenario.dt);
     let uncoupled = hour(&["solver.method=\"uncoupled-modal\"", &dt]);
@@ -131,4 +148,45 @@ fn main() {
             std::process::exit(1);
         }
     }
+}
+
+/// Steps the hour of `scenario` with the active set, timing the stepper
+/// builds at joins and leaves apart from the whole.
+fn event_cost(method: &str, scenario: &vbi::config::Scenario) {
+    use std::cell::Cell;
+    let traffic = scenario.model.traffic.as_ref().expect("traffic");
+    let (builds, build_time) = (Cell::new(0u64), Cell::new(0.0f64));
+    let builder: &vbi::solver::active::BuildStepper<'_> = &|p, k| {
+        let t0 = Instant::now();
+        let s = vbi::run::active_stepper(scenario, p, k);
+        build_time.set(build_time.get() + t0.elapsed().as_secs_f64());
+        builds.set(builds.get() + 1);
+        s
+    };
+    let t0 = Instant::now();
+    let mut checksum = 0.0;
+    let result = vbi::solver::active::step_active(
+        &scenario.model.problem,
+        traffic,
+        scenario.dt,
+        scenario.steps,
+        builder,
+        &mut |view| {
+            checksum += view.full.q.first().copied().unwrap_or(0.0);
+            std::ops::ControlFlow::Continue(())
+        },
+    );
+    let wall = t0.elapsed().as_secs_f64();
+    if let Err(e) = result {
+        eprintln!("{method}: step {}: {}", e.step, e.error);
+        std::process::exit(1);
+    }
+    let (n, t) = (builds.get(), build_time.get());
+    println!(
+        "events/{method}: {n} stepper builds (joins and leaves), {:.1} µs each, {:.3} s of the \
+         {wall:.2} s hour = {:.2} % (checksum {checksum:.3e})",
+        t / n.max(1) as f64 * 1e6,
+        t,
+        100.0 * t / wall
+    );
 }
