@@ -15,5 +15,6 @@ if [ ! -x .venv/bin/python3 ]; then
 fi
 .venv/bin/python3 -c "import pyarrow" 2>/dev/null || .venv/bin/pip install --quiet -r tests/python/requirements.txt
 export PATH="$PWD/.venv/bin:$PATH"
-cargo build --bin vbi
-bash ci/slurm-local.sh "${CARGO_TARGET_DIR:-target}/debug/vbi" configs/sweeps/quarter-car-speeds.toml
+# The release binary: the README's commands build that profile already.
+cargo build --release --bin vbi
+bash ci/slurm-local.sh "${CARGO_TARGET_DIR:-target}/release/vbi" configs/sweeps/quarter-car-speeds.toml

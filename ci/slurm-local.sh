@@ -14,10 +14,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-VBI=$(realpath "${1:-${CARGO_TARGET_DIR:-target}/debug/vbi}")
+VBI=$(realpath "${1:-${CARGO_TARGET_DIR:-target}/release/vbi}")
 SWEEP=$(realpath "${2:-configs/sweeps/quarter-car-speeds.toml}")
 TASKS=4
-[ -x "$VBI" ] || { echo "slurm-local: no vbi binary at $VBI (cargo build first)" >&2; exit 2; }
+[ -x "$VBI" ] || { echo "slurm-local: no vbi binary at $VBI (cargo build --release first)" >&2; exit 2; }
 for tool in munged slurmctld slurmd sbatch scontrol python3; do
     command -v "$tool" >/dev/null || {
         echo "slurm-local: $tool not found: apt-get install slurmctld slurmd slurm-client munge" >&2
