@@ -254,62 +254,91 @@ fn title(key: &str) -> String {
     }
 }
 
-/// Draws the plot of `batch` into the SVG `out`. The x axis is the first
-/// grid axis named `*.speed` (else the first numeric grid axis); lines are
-/// the values of the next grid axis.
+/// The completed runs of a table grouped for the plot: the x axis (the
+/// first grid axis named `*.speed`, else the first numeric one), the line
+/// axis (the next grid axis) and per line its points in ascending x.
+struct Grouped {
+    x_key: Option<String>,
+    line_key: Option<String>,
+    /// Line label → (x, impact factors of the runs at x).
+    series: Vec<(String, Points)>,
+}
+
+impl Grouped {
+    fn of(
+        batch: &RecordBatch,
+        meta: &TableMeta,
+        fail: &dyn Fn(String) -> SweepError,
+    ) -> Result<Self, SweepError> {
+        let numeric = |k: &String| batch.column_by_name(k).and_then(|c| numbers(c.as_ref()));
+        let x_key = meta
+            .grid_keys
+            .iter()
+            .find(|k| k.ends_with(".speed") && numeric(k).is_some())
+            .or_else(|| meta.grid_keys.iter().find(|k| numeric(k).is_some()))
+            .cloned();
+        let line_key = meta
+            .grid_keys
+            .iter()
+            .find(|k| Some(*k) != x_key.as_ref())
+            .cloned();
+        let impact = f64_column(batch, "impact_factor")
+            .ok_or_else(|| fail("the table has no impact_factor column".into()))?;
+        let status = batch
+            .column_by_name("status")
+            .and_then(|c| c.as_any().downcast_ref::<StringArray>())
+            .ok_or_else(|| fail("the table has no status column".into()))?;
+        let xs = x_key.as_ref().and_then(numeric);
+        let line_col = line_key.as_ref().and_then(|k| batch.column_by_name(k));
+        let mut series: Vec<(String, Points)> = Vec::new();
+        for row in 0..batch.num_rows() {
+            if status.value(row) != "completed" || !impact.value(row).is_finite() {
+                continue;
+            }
+            let label = line_col.map_or_else(String::new, |c| cell(c.as_ref(), row));
+            let x = xs.as_ref().map_or(0.0, |v| v[row]);
+            let s = match series.iter().position(|(l, _)| *l == label) {
+                Some(i) => i,
+                None => {
+                    series.push((label, Vec::new()));
+                    series.len() - 1
+                }
+            };
+            let pts = &mut series[s].1;
+            match pts.iter().position(|p| p.0 == x) {
+                Some(i) => pts[i].1.push(impact.value(row)),
+                None => pts.push((x, vec![impact.value(row)])),
+            }
+        }
+        for (_, pts) in &mut series {
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        if series.is_empty() {
+            return Err(fail("no completed run to plot".into()));
+        }
+        Ok(Self {
+            x_key,
+            line_key,
+            series,
+        })
+    }
+
+    /// The legend's key (empty with one line).
+    fn legend_key(&self) -> String {
+        self.line_key.clone().unwrap_or_default()
+    }
+}
+
+/// Draws the plot of `batch` into the SVG `out`: impact factor against the
+/// x axis, one line per value of the line axis (mean with a p5–p95 band for
+/// Monte Carlo), and for Monte Carlo a histogram at the highest x.
 pub fn plot(batch: &RecordBatch, meta: &TableMeta, out: &Path) -> Result<String, SweepError> {
     let fail = |reason: String| SweepError::Input {
         path: out.to_path_buf(),
         key: "--plot".into(),
         reason,
     };
-    let numeric = |k: &String| batch.column_by_name(k).and_then(|c| numbers(c.as_ref()));
-    let x_key = meta
-        .grid_keys
-        .iter()
-        .find(|k| k.ends_with(".speed") && numeric(k).is_some())
-        .or_else(|| meta.grid_keys.iter().find(|k| numeric(k).is_some()))
-        .cloned();
-    let line_key = meta
-        .grid_keys
-        .iter()
-        .find(|k| Some(*k) != x_key.as_ref())
-        .cloned();
-    let impact = f64_column(batch, "impact_factor")
-        .ok_or_else(|| fail("the table has no impact_factor column".into()))?;
-    let status = batch
-        .column_by_name("status")
-        .and_then(|c| c.as_any().downcast_ref::<StringArray>())
-        .ok_or_else(|| fail("the table has no status column".into()))?;
-    let xs = x_key.as_ref().and_then(numeric);
-    let line_col = line_key.as_ref().and_then(|k| batch.column_by_name(k));
-    // series label → (x, impact factors) in ascending x.
-    let mut series: Vec<(String, Points)> = Vec::new();
-    for row in 0..batch.num_rows() {
-        if status.value(row) != "completed" || !impact.value(row).is_finite() {
-            continue;
-        }
-        let label = line_col.map_or_else(String::new, |c| cell(c.as_ref(), row));
-        let x = xs.as_ref().map_or(0.0, |v| v[row]);
-        let s = match series.iter().position(|(l, _)| *l == label) {
-            Some(i) => i,
-            None => {
-                series.push((label, Vec::new()));
-                series.len() - 1
-            }
-        };
-        let pts = &mut series[s].1;
-        match pts.iter().position(|p| p.0 == x) {
-            Some(i) => pts[i].1.push(impact.value(row)),
-            None => pts.push((x, vec![impact.value(row)])),
-        }
-    }
-    for (_, pts) in &mut series {
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
-    if series.is_empty() {
-        return Err(fail("no completed run to plot".into()));
-    }
+    let grouped = Grouped::of(batch, meta, &fail)?;
     let monte_carlo = meta.samples > 1;
     let width = if monte_carlo { 1400 } else { 900 };
     let root = SVGBackend::new(out, (width, 560)).into_drawing_area();
@@ -321,12 +350,37 @@ pub fn plot(batch: &RecordBatch, meta: &TableMeta, out: &Path) -> Result<String,
     } else {
         (root.clone(), None)
     };
+    draw_lines(&left, &grouped, meta, &e)?;
+    let mut note = String::new();
+    if let Some(right) = right {
+        note = draw_histogram(&right, &grouped, &e)?;
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(format!(
+        "impact factor vs {}{}",
+        grouped.x_key.unwrap_or_else(|| "group".into()),
+        note
+    ))
+}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+/// A line's points: (x, mean, low, high), low–high the p5–p95 band for
+/// Monte Carlo (the mean otherwise).
+type MeanLine = Vec<(f64, f64, f64, f64)>;
+
+/// Each group's mean line, with the x range and the padded y range that
+/// hold every point and band.
+fn mean_lines(
+    grouped: &Grouped,
+    monte_carlo: bool,
+) -> (Vec<(String, MeanLine)>, (f64, f64), (f64, f64)) {
     let mut y0 = f64::INFINITY;
     let mut y1 = f64::NEG_INFINITY;
     let mut x0 = f64::INFINITY;
     let mut x1 = f64::NEG_INFINITY;
     let mut lines = Vec::new();
-    for (label, pts) in &series {
+    for (label, pts) in &grouped.series {
         let mut line = Vec::new();
         for (x, v) in pts {
             let s = Stats::of(v);
@@ -348,14 +402,28 @@ pub fn plot(batch: &RecordBatch, meta: &TableMeta, out: &Path) -> Result<String,
         x1 += 1.0;
     }
     let pad = ((y1 - y0) * 0.08).max(1e-3);
-    let (y0, y1) = (y0 - pad, y1 + pad);
-    let x_title = x_key.as_deref().map_or_else(|| "run group".into(), title);
+    (lines, (x0, x1), (y0 - pad, y1 + pad))
+}
+
+/// Impact factor against x, one line per group (mean; p5–p95 band for Monte Carlo).
+fn draw_lines(
+    area: &Area<'_>,
+    grouped: &Grouped,
+    meta: &TableMeta,
+    e: &dyn Fn(&dyn std::fmt::Display) -> SweepError,
+) -> Result<(), SweepError> {
+    let monte_carlo = meta.samples > 1;
+    let (lines, (x0, x1), (y0, y1)) = mean_lines(grouped, monte_carlo);
+    let x_title = grouped
+        .x_key
+        .as_deref()
+        .map_or_else(|| "run group".into(), title);
     let what = if monte_carlo {
         format!("mean and p5–p95 band of {} realisations", meta.samples)
     } else {
         "one run per point".into()
     };
-    let mut chart = ChartBuilder::on(&left)
+    let mut chart = ChartBuilder::on(area)
         .caption(format!("Impact factor ({what})"), ("sans-serif", 20))
         .margin(16)
         .x_label_area_size(48)
@@ -370,7 +438,7 @@ pub fn plot(batch: &RecordBatch, meta: &TableMeta, out: &Path) -> Result<String,
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|x| e(&x))?;
-    let legend_key = line_key.clone().unwrap_or_default();
+    let legend_key = grouped.legend_key();
     for (i, (label, line)) in lines.iter().enumerate() {
         let color = color(i);
         if monte_carlo {
@@ -413,80 +481,84 @@ pub fn plot(batch: &RecordBatch, meta: &TableMeta, out: &Path) -> Result<String,
         .border_style(BLACK)
         .draw()
         .map_err(|x| e(&x))?;
-    let mut note = String::new();
-    if let Some(right) = right {
-        // Histogram at the highest x of each line.
-        let at: Vec<(String, f64, Vec<f64>)> = series
-            .iter()
-            .filter_map(|(l, pts)| pts.last().map(|(x, v)| (l.clone(), *x, v.clone())))
-            .collect();
-        let all: Vec<f64> = at.iter().flat_map(|a| a.2.iter().copied()).collect();
-        let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let hi = if hi > lo { hi } else { lo + 1e-3 };
-        let bins = 24usize;
-        let w = (hi - lo) / bins as f64;
-        let counts: Vec<Vec<usize>> = at
-            .iter()
-            .map(|(_, _, v)| {
-                let mut c = vec![0usize; bins];
-                for x in v {
-                    c[(((x - lo) / w) as usize).min(bins - 1)] += 1;
-                }
-                c
-            })
-            .collect();
-        let top = counts.iter().flatten().copied().max().unwrap_or(1) as f64 * 1.15;
-        let x_at = at.first().map_or(0.0, |a| a.1);
-        let place = x_key
-            .as_deref()
-            .map_or_else(String::new, |k| format!(" at {k} = {x_at} {}", unit(k)));
-        let mut h = ChartBuilder::on(&right)
-            .caption(
-                format!("Impact factor histogram{place}"),
-                ("sans-serif", 20),
-            )
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(60)
-            .build_cartesian_2d(lo..hi, 0.0..top)
-            .map_err(|x| e(&x))?;
-        h.configure_mesh()
-            .x_desc("impact factor [1]")
-            .y_desc("runs per bin [1]")
-            .axis_desc_style(("sans-serif", 16))
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|x| e(&x))?;
-        for (i, ((label, _, v), c)) in at.iter().zip(&counts).enumerate() {
-            let color = color(i);
-            h.draw_series(c.iter().enumerate().map(|(b, &n)| {
-                let a = lo + b as f64 * w;
-                Rectangle::new([(a, 0.0), (a + w, n as f64)], color.mix(0.35).filled())
-            }))
-            .map_err(|x| e(&x))?
-            .label(if legend_key.is_empty() {
-                format!("{} runs", v.len())
-            } else {
-                format!("{legend_key} = {label} ({} runs)", v.len())
-            })
-            .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.mix(0.6).filled())
-            });
-        }
-        h.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|x| e(&x))?;
-        note = format!(", histogram{place}");
+    Ok(())
+}
+
+/// A histogram of the impact factor at the highest x of each line; returns
+/// the note for the report line.
+fn draw_histogram(
+    area: &Area<'_>,
+    grouped: &Grouped,
+    e: &dyn Fn(&dyn std::fmt::Display) -> SweepError,
+) -> Result<String, SweepError> {
+    let legend_key = grouped.legend_key();
+    // Histogram at the highest x of each line.
+    let at: Vec<(String, f64, Vec<f64>)> = grouped
+        .series
+        .iter()
+        .filter_map(|(l, pts)| pts.last().map(|(x, v)| (l.clone(), *x, v.clone())))
+        .collect();
+    let all: Vec<f64> = at.iter().flat_map(|a| a.2.iter().copied()).collect();
+    let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let hi = if hi > lo { hi } else { lo + 1e-3 };
+    let bins = 24usize;
+    let w = (hi - lo) / bins as f64;
+    let counts: Vec<Vec<usize>> = at
+        .iter()
+        .map(|(_, _, v)| {
+            let mut c = vec![0usize; bins];
+            for x in v {
+                c[(((x - lo) / w) as usize).min(bins - 1)] += 1;
+            }
+            c
+        })
+        .collect();
+    let top = counts.iter().flatten().copied().max().unwrap_or(1) as f64 * 1.15;
+    let x_at = at.first().map_or(0.0, |a| a.1);
+    let place = grouped
+        .x_key
+        .as_deref()
+        .map_or_else(String::new, |k| format!(" at {k} = {x_at} {}", unit(k)));
+    let mut h = ChartBuilder::on(area)
+        .caption(
+            format!("Impact factor histogram{place}"),
+            ("sans-serif", 20),
+        )
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(60)
+        .build_cartesian_2d(lo..hi, 0.0..top)
+        .map_err(|x| e(&x))?;
+    h.configure_mesh()
+        .x_desc("impact factor [1]")
+        .y_desc("runs per bin [1]")
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|x| e(&x))?;
+    for (i, ((label, _, v), c)) in at.iter().zip(&counts).enumerate() {
+        let color = color(i);
+        h.draw_series(c.iter().enumerate().map(|(b, &n)| {
+            let a = lo + b as f64 * w;
+            Rectangle::new([(a, 0.0), (a + w, n as f64)], color.mix(0.35).filled())
+        }))
+        .map_err(|x| e(&x))?
+        .label(if legend_key.is_empty() {
+            format!("{} runs", v.len())
+        } else {
+            format!("{legend_key} = {label} ({} runs)", v.len())
+        })
+        .legend(move |(x, y)| {
+            Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.mix(0.6).filled())
+        });
     }
-    root.present().map_err(|x| e(&x))?;
-    Ok(format!(
-        "impact factor vs {}{}",
-        x_key.unwrap_or_else(|| "group".into()),
-        note
-    ))
+    h.configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(&x))?;
+    Ok(format!(", histogram{place}"))
 }
