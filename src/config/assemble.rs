@@ -11,7 +11,7 @@ use super::load::{ConfigError, LoadedConfig};
 use super::roughness::roughness;
 use super::vehicles::vehicle_run;
 use crate::model::bridge::fe_matrices::FullModel;
-use crate::model::bridge::{Deck, ShapeSample};
+use crate::model::deck::{Deck, ShapeSample};
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
 use crate::solver::probe::{InfluenceFn, MidspanProbe};

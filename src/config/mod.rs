@@ -12,6 +12,7 @@ pub mod bridge;
 pub mod build;
 mod damping;
 pub mod load;
+mod model;
 mod probes;
 pub mod reuse;
 mod roughness;
@@ -21,7 +22,7 @@ pub mod traffic;
 pub mod validate;
 mod vehicles;
 
-pub use bridge::build_model;
 pub use build::{Model, Scenario};
 pub use load::{load, ConfigError, LoadedConfig};
+pub use model::build_model;
 pub use time_step::build_scenario;

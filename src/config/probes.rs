@@ -3,10 +3,10 @@
 //! interpolation and the modal basis. Works for every deck the [`Problem`]
 //! carries (beam, plate, multi-span), since it only asks the [`Deck`] trait.
 //!
-//! [`Deck`]: crate::model::bridge::Deck
+//! [`Deck`]: crate::model::deck::Deck
 
 use super::load::{ConfigError, LoadedConfig};
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::solver::probe::PointProbe;
 use crate::solver::problem::Problem;
 

@@ -13,7 +13,7 @@ use super::roughness::roughness;
 use super::schema::Method;
 use super::time_step::scenario_with_stability;
 use super::vehicles::vehicle_run;
-use crate::model::bridge::{Deck, LineSegment, ShapeSample};
+use crate::model::deck::{Deck, LineSegment, ShapeSample};
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
 use crate::solver::probe::MidspanProbe;

@@ -2,9 +2,9 @@
 //! stability limit, or checked against it), the steps, the recording
 //! decimation and the uncoupled methods' iteration settings.
 
-use super::bridge::build_model;
 use super::build::{check_non_negative, Model, Scenario};
 use super::load::{ConfigError, LoadedConfig};
+use super::model::build_model;
 use super::schema::*;
 use crate::solver::implicit::time_step::{accuracy_step, undersampling_warning};
 use crate::solver::stability::{stability_limit, StabilityLimit, AUTO_FRACTION};

@@ -422,7 +422,7 @@ pub(super) fn traffic(
 pub(super) type TrafficBridge = (
     crate::model::modal::ModalBasis,
     Vec<f64>,
-    Box<dyn crate::model::bridge::Deck + Send + Sync>,
+    Box<dyn crate::model::deck::Deck + Send + Sync>,
     Option<crate::model::bridge::fe_matrices::FullModel>,
     (f64, f64),
 );
@@ -445,7 +445,7 @@ pub(super) fn assemble_traffic(
     use std::sync::Arc;
 
     let (modal, two_xi_omega, deck, fe, range) = bridge;
-    let deck: Arc<dyn crate::model::bridge::Deck + Send + Sync> = Arc::from(deck);
+    let deck: Arc<dyn crate::model::deck::Deck + Send + Sync> = Arc::from(deck);
     let TrafficBuild {
         spec,
         generated,

@@ -3,6 +3,7 @@
 
 pub mod bridge;
 pub mod budget;
+pub mod deck;
 pub mod modal;
 pub mod roughness;
 pub mod sparse_modes;

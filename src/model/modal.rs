@@ -12,7 +12,7 @@ use faer::linalg::triangular_solve::{
 };
 use faer::{Mat, MatRef, Par, Side};
 
-use super::bridge::ShapeSample;
+use super::deck::ShapeSample;
 
 /// Why a modal basis or a damping model could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -16,7 +16,7 @@
 //!   truncated to [min, max] by rejection; gross weights also from a table
 //!   (each entry equally likely).
 
-use crate::model::bridge::{Deck, LineSegment, ShapeSample};
+use crate::model::deck::{Deck, LineSegment, ShapeSample};
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;

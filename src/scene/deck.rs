@@ -7,7 +7,7 @@
 //! unloaded lane show.
 
 use super::SceneError;
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::record::proto::foxglove::Point3;
 use crate::solver::problem::Problem;
 

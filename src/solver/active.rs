@@ -23,7 +23,7 @@
 //! Not for: generating the traffic ([`crate::model::traffic`]) or reading
 //! it from a config.
 
-use crate::model::bridge::Deck;
+use crate::model::deck::Deck;
 use crate::model::traffic::{GeneratedVehicle, SharedDeck};
 use crate::solver::problem::{Problem, Snapshot, VehicleRun};
 use crate::solver::uncoupled::{BridgeSubsystem, IterationStats, UncoupledStepper};

@@ -15,7 +15,7 @@
 //!   seven r-vectors (ψ's coefficients of ξ⁰…ξ³ and ∂ψ/∂x's of ξ⁰…ξ²), so a
 //!   step costs two Horner evaluations per mode instead of a sum over the
 //!   element's dofs (16 for a plate). Decks without segments are sampled by
-//!   [`crate::model::bridge::Deck::shape_at_into`] on every step.
+//!   [`crate::model::deck::Deck::shape_at_into`] on every step.
 //! - The predictor u = B⁻¹ rhs uses per mode u = α y + β y₋ + L Σ f ψ (α, β,
 //!   L = 1/(1/Δt² + ξω/Δt) constant) and per vehicle
 //!   u = B_v⁻¹g + B_v⁻¹(2M/Δt² − K) z + B_v⁻¹(C/2Δt − M/Δt²) z₋ − Σ f B_v⁻¹ℓ, all
@@ -28,7 +28,7 @@
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
-use crate::model::bridge::{LineSegment, ShapeSample};
+use crate::model::deck::{LineSegment, ShapeSample};
 use crate::solver::contact::ContactState;
 use crate::solver::dense::{dot, dot4, dot4x3, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};

@@ -1,7 +1,7 @@
 //! The assembled problem every stepper solves: modal bridge, deck geometry,
 //! roughness and the vehicles with their motion. Built once, borrowed by steppers.
 
-use crate::model::bridge::Deck;
+use crate::model::deck::Deck;
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
 use crate::model::vehicle::{ContactLaw, Vehicle};
@@ -54,7 +54,7 @@ pub struct Problem {
     /// Vehicles and their motion.
     pub traffic: Vec<VehicleRun>,
     /// The bridge's finite-element matrices on the free dofs (same numbering as
-    /// the deck's [`crate::model::bridge::ShapeSample`]s), for the `uncoupled-full`
+    /// the deck's [`crate::model::deck::ShapeSample`]s), for the `uncoupled-full`
     /// method; `None` for a deck model that does not provide them.
     pub fe: Option<crate::model::bridge::fe_matrices::FullModel>,
 }

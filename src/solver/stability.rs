@@ -5,7 +5,7 @@
 //! c_t v ∂ψ/∂x term is a small non-symmetric perturbation covered by the margin
 //! of `dt = "auto"`) and take its largest eigenvalue.
 
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::solver::problem::Problem;
 use nalgebra::{DMatrix, DVector};
 

@@ -371,10 +371,13 @@ type MeanLine = Vec<(f64, f64, f64, f64)>;
 
 /// Each group's mean line, with the x range and the padded y range that
 /// hold every point and band.
-fn mean_lines(
-    grouped: &Grouped,
-    monte_carlo: bool,
-) -> (Vec<(String, MeanLine)>, (f64, f64), (f64, f64)) {
+struct MeanLines {
+    lines: Vec<(String, MeanLine)>,
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+fn mean_lines(grouped: &Grouped, monte_carlo: bool) -> MeanLines {
     let mut y0 = f64::INFINITY;
     let mut y1 = f64::NEG_INFINITY;
     let mut x0 = f64::INFINITY;
@@ -402,7 +405,11 @@ fn mean_lines(
         x1 += 1.0;
     }
     let pad = ((y1 - y0) * 0.08).max(1e-3);
-    (lines, (x0, x1), (y0 - pad, y1 + pad))
+    MeanLines {
+        lines,
+        x: (x0, x1),
+        y: (y0 - pad, y1 + pad),
+    }
 }
 
 /// Impact factor against x, one line per group (mean; p5–p95 band for Monte Carlo).
@@ -413,7 +420,11 @@ fn draw_lines(
     e: &dyn Fn(&dyn std::fmt::Display) -> SweepError,
 ) -> Result<(), SweepError> {
     let monte_carlo = meta.samples > 1;
-    let (lines, (x0, x1), (y0, y1)) = mean_lines(grouped, monte_carlo);
+    let MeanLines {
+        lines,
+        x: (x0, x1),
+        y: (y0, y1),
+    } = mean_lines(grouped, monte_carlo);
     let x_title = grouped
         .x_key
         .as_deref()

@@ -293,7 +293,7 @@ fn build_mesh_bridge(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
         mesh_from_msh(&bytes, &groups).map_err(|e| cfg.key_error("bridge.file", e.to_string()))?;
     let model = FemModel::new(mesh).map_err(bridge_err)?;
     let deck = FemDeck::new(&model, b.deck_z).map_err(bridge_err)?;
-    let (x0, x1) = crate::model::bridge::Deck::x_range(&deck);
+    let (x0, x1) = crate::model::deck::Deck::x_range(&deck);
     let (y0, y1) = deck.y_range();
     let probe = (
         b.probe_x.unwrap_or(0.5 * (x0 + x1)),
@@ -431,7 +431,7 @@ fn finish(
     let (k_triplets, m_triplets) = model.stiffness_and_mass_triplets();
     let fe = FullModel::from_triplets(n_free, &k_triplets, &m_triplets, fe_damping)
         .map_err(|e| cfg.key_error("bridge", e.to_string()))?;
-    let range = crate::model::bridge::Deck::x_range(&deck);
+    let range = crate::model::deck::Deck::x_range(&deck);
     let boxed = Box::new(deck.clone());
     assemble(
         cfg,

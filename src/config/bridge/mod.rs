@@ -1,6 +1,5 @@
 //! The bridge kind of a config (`bridge.type`): one builder per kind, each
-//! ending in `assemble`, then the named `[[probes]]`. The files mirror
-//! `model::bridge`.
+//! ending in `assemble`. The files mirror `model::bridge`.
 
 mod beam;
 pub mod fem;
@@ -9,18 +8,8 @@ pub mod plate;
 use crate::config::build::Model;
 use crate::config::load::{ConfigError, LoadedConfig};
 
-/// Builds the physical model of a loaded config, with its `[[probes]]`.
-/// The whole config is checked first, the model's memory estimate included
-/// ([`crate::config::validate`]).
-pub fn build_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
-    crate::config::validate::validate(cfg, crate::config::validate::memory_limit())?;
-    let mut model = build_bridge_model(cfg)?;
-    model.probes = crate::config::probes::point_probes(cfg, &model.problem)?;
-    Ok(model)
-}
-
 /// The model of the bridge `type` (probes not yet attached).
-fn build_bridge_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
+pub(super) fn build_bridge_model(cfg: &LoadedConfig) -> Result<Model, ConfigError> {
     let kind = cfg
         .config
         .bridge

@@ -11,7 +11,7 @@ use crate::config::schema::{Continuity, ElementsX, PlateBridgeConfig};
 use crate::model::bridge::beam::Triplet;
 use crate::model::bridge::fe_matrices::FullModel;
 use crate::model::bridge::plate::{PlateEdges, PlateError, PlateModel, PlateSection, SimpleSpans};
-use crate::model::bridge::Deck;
+use crate::model::deck::Deck;
 use crate::model::modal::ModalBasis;
 use crate::solver::probe::InfluenceFn;
 

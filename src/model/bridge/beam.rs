@@ -13,7 +13,7 @@ use faer::linalg::solvers::{LltError, Solve};
 use faer::{Mat, Side};
 use serde::Deserialize;
 
-use super::{LineSegment, ShapeSample};
+use crate::model::deck::{LineSegment, ShapeSample};
 
 /// Support condition at a station (a span end). In this 2-D bending model a
 /// node has the dofs `w` and `θ` only, so `pinned` and `roller` are the same

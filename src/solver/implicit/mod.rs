@@ -71,7 +71,7 @@
 
 pub mod time_step;
 
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::dense::{dot, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};

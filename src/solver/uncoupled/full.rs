@@ -29,7 +29,7 @@
 use super::newmark::NewmarkConstants;
 use super::BridgeSubsystem;
 use crate::model::bridge::fe_matrices::{FullDamping, FullModel};
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::solver::dense::{cholesky_in_place, cholesky_solve};
 use crate::solver::problem::Problem;
 use crate::solver::SolverError;

@@ -48,7 +48,7 @@ pub use crate::model::bridge::fe_matrices::{FullDamping, FullModel};
 pub use full::FullBridge;
 pub use modal::ModalBridge;
 
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::{SolverError, Stepper};

@@ -10,7 +10,7 @@
 
 use super::newmark::NewmarkConstants;
 use super::BridgeSubsystem;
-use crate::model::bridge::ShapeSample;
+use crate::model::deck::ShapeSample;
 use crate::model::modal::ModalBasis;
 use crate::solver::problem::Problem;
 

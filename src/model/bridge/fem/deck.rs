@@ -13,7 +13,7 @@ use faer::{Conj, MatMut, Side};
 
 use super::shell::{bending_dof, ShellElement, ACM_DOFS, NODE_DOFS};
 use super::{FemError, FemModel};
-use crate::model::bridge::{Deck, ShapeSample};
+use crate::model::deck::{Deck, ShapeSample};
 use crate::model::sparse_modes::sparse_from_triplets;
 
 /// One deck shell: its corner (x₀, y₀), sides, interpolation and free dofs.

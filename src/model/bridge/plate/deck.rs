@@ -9,7 +9,7 @@ use faer::{Mat, Side};
 
 use super::element::{hermite_1d, split, ELEMENT_DOFS};
 use super::{PlateError, PlateModel};
-use crate::model::bridge::{Deck, LineSegment, ShapeSample};
+use crate::model::deck::{Deck, LineSegment, ShapeSample};
 
 impl PlateModel {
     /// The element (ex, ey) containing (x, y) and the local coordinates

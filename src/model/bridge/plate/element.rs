@@ -158,7 +158,7 @@ impl BfsElement {
     /// The shape functions on the line η = `eta` across the element, as
     /// cubics in ξ: row k holds the coefficients of ξ⁰ … ξ³ of N_k(ξ, η)
     /// (the x Hermite cubic times the y Hermite value; see
-    /// [`crate::model::bridge::LineSegment`]).
+    /// [`crate::model::deck::LineSegment`]).
     pub fn line_coefficients(&self, eta: f64) -> [[f64; 4]; ELEMENT_DOFS] {
         let cx = crate::model::bridge::hermite::hermite_coefficients(self.hx);
         let (ny, _, _) = hermite_1d(eta, self.hy);

@@ -13,7 +13,7 @@ use faer::Mat;
 
 use super::{PlateError, PlateInfluence, PlateModel};
 use crate::model::bridge::beam::Triplet;
-use crate::model::bridge::{Deck, LineSegment, ShapeSample};
+use crate::model::deck::{Deck, LineSegment, ShapeSample};
 use crate::model::modal::ModalBasis;
 
 /// Which span holds x, in O(1): a table of equal buckets no wider than the
