@@ -8,6 +8,8 @@
 //!   contact, [`solver::contact`]), the uncoupled Newmark iterations (modal and
 //!   full FE), the static reference. No I/O.
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
+//! - [`mcap_read`]: the one MCAP reader (summary or linear pass, bounded,
+//!   CRC-checked), for `info`, `diff`, `replay`, `plot`, `spectrum`, `recover`.
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`replay`]: reading recordings back and comparing two (`vbi diff`, golden runs).
 //! - [`scene`]: the 3-D view of a snapshot (Foxglove scene messages). No I/O.
@@ -20,6 +22,7 @@
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
 pub mod config;
+pub mod mcap_read;
 pub mod model;
 pub mod record;
 pub mod replay;

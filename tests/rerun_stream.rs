@@ -9,8 +9,9 @@ mod common;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use vbi::mcap_read::Recording;
 use vbi::replay::relog::run_inputs;
-use vbi::replay::{DiffOptions, FieldTable, Flattener, Recording};
+use vbi::replay::{DiffOptions, FieldTable, Flattener};
 use vbi::viewer::paths::entity_path;
 use vbi::viewer::rerun::live::live_series;
 use vbi::viewer::rerun::replay::replay_to_rerun;

@@ -10,9 +10,9 @@ use std::sync::OnceLock;
 
 use prost_reflect::MessageDescriptor;
 
+use vbi::mcap_read::{Recording, SchemaRecord};
 use vbi::replay::flatten::{message_descriptor, FieldTable, Flattener};
-use vbi::replay::reader::SchemaRecord;
-use vbi::replay::{DiffOptions, Recording};
+use vbi::replay::DiffOptions;
 
 /// Message types the `flatten` target decodes, chosen by the first byte.
 pub const MESSAGE_TYPES: [(&str, bool); 9] = [

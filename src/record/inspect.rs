@@ -1,12 +1,11 @@
 //! [`inspect`]: what a recording holds — topics, counts, time span, metadata,
 //! attachments and the run's [`RunSummary`] — without decoding every message.
 //!
-//! The summary section (statistics and indexes) is used when the file has one;
-//! otherwise, or when it is damaged, the whole file is scanned linearly. A
-//! file that is missing, not MCAP, truncated or corrupt gives
-//! [`RecordError::Read`] with the reason; nothing here panics on bad input.
-//!
-//! The reading itself lives in `scan.rs`, the report in `table.rs`
+//! Read through [`crate::mcap_read::Recording`]: the summary section
+//! (statistics and indexes) when the file has a sound one, otherwise a
+//! linear scan of the whole file. A file that is missing, not MCAP,
+//! truncated or corrupt gives [`RecordError::Read`] with the reason; nothing
+//! here panics on bad input. The report lives in `table.rs`
 //! ([`RecordingInfo::to_table`]).
 //!
 //! Not for: decoding or comparing message streams (replay).
@@ -14,24 +13,28 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use mcap::MAGIC;
 use serde::Serialize;
 
+pub use crate::mcap_read::{AttachmentInfo, IndexSource};
+use crate::mcap_read::{ReadError, Recording};
+
 use super::proto::RunSummary;
-use super::scan::{from_summary, linear_scan, RunSummaryData, Source};
-pub use super::scan::{AttachmentInfo, TopicInfo};
 use super::topics::{Topic, NS_PER_S};
 use super::RecordError;
-use std::io::{Read as _, Seek as _};
 
-/// Where [`inspect`] took its figures from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum IndexSource {
-    /// The MCAP summary section (statistics, channel and chunk indexes).
-    Summary,
-    /// A linear scan of every record (file without a usable summary).
-    LinearScan,
+/// One channel of a recording.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct TopicInfo {
+    /// Topic string, e.g. `/bridge/midspan`.
+    pub topic: String,
+    /// Schema name (protobuf full name), empty for a schemaless channel.
+    pub schema_name: String,
+    /// Schema encoding, `protobuf` for vbi channels.
+    pub schema_encoding: String,
+    /// Message encoding, `protobuf` for vbi channels.
+    pub message_encoding: String,
+    /// Number of messages on the channel.
+    pub message_count: u64,
 }
 
 /// Simulated time covered by the messages.
@@ -94,85 +97,94 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo, RecordError> {
         path: path.to_path_buf(),
         reason,
     };
-    let file =
-        std::fs::File::open(path).map_err(|e| read_error(format!("cannot open the file: {e}")))?;
-    let meta = file
-        .metadata()
-        .map_err(|e| read_error(format!("cannot read the file: {e}")))?;
-    if !meta.is_file() {
-        // A device or a pipe may never end (`/dev/zero`): refused unread.
-        return Err(read_error(
-            "not a regular file (a device, pipe or directory): give a recording file".to_owned(),
-        ));
-    }
-    let len = meta.len();
-    let mut src = Source::new(file, len);
-    let mut ends = [[0u8; 8]; 2];
-    let read_ends = |src: &mut Source, ends: &mut [[u8; 8]; 2]| -> std::io::Result<()> {
-        src.file_mut().read_exact(&mut ends[0])?;
-        src.file_mut().seek(std::io::SeekFrom::End(-8))?;
-        src.file_mut().read_exact(&mut ends[1])
-    };
-    let ends_read = len >= 8 && read_ends(&mut src, &mut ends).is_ok();
-    if !ends_read || ends[0] != *MAGIC {
-        return Err(read_error(
-            "not an MCAP file (it does not start with the MCAP magic bytes)".to_owned(),
-        ));
-    }
-    if ends[1] != *MAGIC || len < 2 * MAGIC.len() as u64 {
-        return Err(read_error(format!(
-            "truncated MCAP file ({len} bytes, no end magic): the writer did not finish; \
-             `vbi recover {}` rebuilds a valid recording from its complete chunks",
-            path.display()
-        )));
-    }
-    let summary = match src.summary() {
-        Ok(Some(summary)) if summary.stats.is_some() => Some(summary),
-        // No summary, or a damaged one: the linear scan checks every record.
-        Ok(_) | Err(_) => None,
-    };
-    let contents = match &summary {
-        Some(summary) => from_summary(&mut src, summary).map_err(|e| e.to_string()),
-        None => linear_scan(&mut src),
-    }
-    .map_err(|e| read_error(format!("corrupt MCAP file: {e}")))?;
-    let run_summary = match contents.run_summary {
-        RunSummaryData::Absent => None,
-        RunSummaryData::WrongSchema(schema) => {
-            return Err(read_error(format!(
-                "channel {} carries {schema:?}, not {}",
-                Topic::RunSummary.name(),
-                Topic::RunSummary.schema_name()
-            )))
-        }
-        RunSummaryData::Message(data) => {
-            Some(prost::Message::decode(data.as_slice()).map_err(|e| {
-                read_error(format!(
-                    "the message on {} does not decode as {}: {e}",
-                    Topic::RunSummary.name(),
-                    Topic::RunSummary.schema_name()
-                ))
-            })?)
-        }
-    };
-    let (library, profile) = contents
-        .header
-        .map(|h| (h.library, h.profile))
-        .unwrap_or_default();
+    let recording = Recording::open(path).map_err(|e| read_error(reason(path, e)))?;
+    let mut topics: Vec<(u16, TopicInfo)> = recording
+        .channels()
+        .values()
+        .map(|c| {
+            let (schema_name, schema_encoding) = recording
+                .schema(c.schema_id)
+                .map(|s| (s.name.clone(), s.encoding.clone()))
+                .unwrap_or_default();
+            let info = TopicInfo {
+                topic: c.topic.clone(),
+                schema_name,
+                schema_encoding,
+                message_encoding: c.message_encoding.clone(),
+                message_count: c.message_count,
+            };
+            (c.id, info)
+        })
+        .collect();
+    topics.sort_by(|a, b| (&a.1.topic, a.0).cmp(&(&b.1.topic, b.0)));
+    let run_summary = run_summary(&recording, &topics)
+        .map_err(|e| read_error(e.unwrap_or_else(|e| reason(path, e))))?;
+    let header = recording.header();
     Ok(RecordingInfo {
         path: path.to_path_buf(),
-        library,
-        profile,
-        index: if summary.is_some() {
-            IndexSource::Summary
-        } else {
-            IndexSource::LinearScan
-        },
-        message_count: contents.topics.iter().map(|t| t.message_count).sum(),
-        time_span: contents.time_ns.map(|(s, e)| TimeSpan::from_ns(s, e)),
-        topics: contents.topics,
-        metadata: contents.metadata,
-        attachments: contents.attachments,
+        library: header.library.clone(),
+        profile: header.profile.clone(),
+        index: recording.index(),
+        message_count: topics.iter().map(|(_, t)| t.message_count).sum(),
+        time_span: recording
+            .time_span_ns()
+            .map(|(s, e)| TimeSpan::from_ns(s, e)),
+        topics: topics.into_iter().map(|(_, t)| t).collect(),
+        metadata: recording.metadata().clone(),
+        attachments: recording.attachments().to_vec(),
         run_summary,
     })
+}
+
+/// The latest message on `/run/summary`, decoded; `None` without one. The
+/// error is a reason (`Ok`) or a reading failure (`Err`).
+fn run_summary(
+    recording: &Recording,
+    topics: &[(u16, TopicInfo)],
+) -> Result<Option<RunSummary>, Result<String, ReadError>> {
+    let topic = Topic::RunSummary;
+    let Some((id, info)) = topics.iter().find(|(_, t)| t.topic == topic.name()) else {
+        return Ok(None);
+    };
+    if info.schema_name != topic.schema_name() {
+        return Err(Ok(format!(
+            "channel {} carries {:?}, not {}",
+            topic.name(),
+            info.schema_name,
+            topic.schema_name()
+        )));
+    }
+    let Some(data) = recording.last_message(*id).map_err(Err)? else {
+        return Ok(None);
+    };
+    prost::Message::decode(data.as_slice())
+        .map(Some)
+        .map_err(|e| {
+            Ok(format!(
+                "the message on {} does not decode as {}: {e}",
+                topic.name(),
+                topic.schema_name()
+            ))
+        })
+}
+
+/// What `vbi info` says about a file it cannot read.
+fn reason(path: &Path, e: ReadError) -> String {
+    match e {
+        ReadError::Open { source, .. } => format!("cannot open the file: {source}"),
+        ReadError::Io { source, .. } => format!("cannot read the file: {source}"),
+        ReadError::NotRegular { .. } => {
+            "not a regular file (a device, pipe or directory): give a recording file".to_owned()
+        }
+        ReadError::NotMcap { .. } => {
+            "not an MCAP file (it does not start with the MCAP magic bytes)".to_owned()
+        }
+        ReadError::Truncated { size, .. } => format!(
+            "truncated MCAP file ({size} bytes, no end magic): the writer did not finish; \
+             `vbi recover {}` rebuilds a valid recording from its complete chunks",
+            path.display()
+        ),
+        ReadError::Corrupt { reason, .. } => format!("corrupt MCAP file: {reason}"),
+        ReadError::Order { .. } => format!("corrupt MCAP file: {e}"),
+    }
 }

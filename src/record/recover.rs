@@ -28,9 +28,9 @@ use mcap::MAGIC;
 
 use super::output::refuse_inputs;
 use super::proto::{MidspanDeflection, RunSummary, Status};
-use super::scan::{chunk_content, next_record};
 use super::topics::{Topic, NS_PER_S, RUN_METADATA};
 use super::{ChannelId, McapSink, RecordError};
+use crate::mcap_read::{chunk_content, next_record};
 use crate::solver::probe::PeakTracker;
 
 /// What [`recover`] found and wrote.

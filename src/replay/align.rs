@@ -20,8 +20,8 @@ use std::collections::VecDeque;
 use serde::Serialize;
 
 use super::flatten::{FieldTable, Flattener};
-use super::reader::MessageStream;
 use super::ReplayError;
+use crate::mcap_read::MessageStream;
 
 /// What samples are aligned by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]

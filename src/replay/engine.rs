@@ -12,10 +12,10 @@ use super::align::{AlignStats, Aligner, Alignment, PositionClock, Sample};
 use super::flatten::{message_descriptor, FieldTable, Flattener};
 use super::metadata::metadata_diff;
 use super::metrics::FieldAccumulator;
-use super::reader::{MessageStream, Recording};
 use super::report::{DiffReport, FieldDiff, SkippedChannel, TextDiff, TopicDiff};
 use super::tolerance::{Glob, Tolerances};
 use super::ReplayError;
+use crate::mcap_read::{MessageStream, Recording};
 use crate::record::Topic;
 
 /// The protobuf encoding name (MCAP well-known encodings).

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use crate::mcap_read::ReadError;
+
 /// Everything that can go wrong while reading or comparing recordings.
 /// Bad input is always one of these, never a panic.
 #[derive(Debug, thiserror::Error)]
@@ -14,6 +16,12 @@ pub enum ReplayError {
         path: PathBuf,
         /// The operating system's error.
         source: std::io::Error,
+    },
+    /// A device, pipe or directory given as a recording.
+    #[error("{} is not a regular file (a device, pipe or directory): give a recording file", path.display())]
+    NotRegular {
+        /// The path.
+        path: PathBuf,
     },
     /// The file does not start with the MCAP magic bytes.
     #[error("{} is not an MCAP file (it does not start with the MCAP magic bytes)", path.display())]
@@ -137,4 +145,27 @@ pub enum ReplayError {
         /// What is wrong.
         reason: String,
     },
+}
+
+impl From<ReadError> for ReplayError {
+    fn from(e: ReadError) -> Self {
+        match e {
+            ReadError::Open { path, source } | ReadError::Io { path, source } => {
+                ReplayError::Io { path, source }
+            }
+            ReadError::NotRegular { path } => ReplayError::NotRegular { path },
+            ReadError::NotMcap { path } => ReplayError::NotMcap { path },
+            ReadError::Truncated { path, size } => ReplayError::Truncated { path, size },
+            ReadError::Corrupt { path, reason } => ReplayError::Corrupt { path, reason },
+            ReadError::Order {
+                path,
+                topic,
+                log_time_ns,
+            } => ReplayError::Order {
+                path,
+                topic,
+                log_time_ns,
+            },
+        }
+    }
 }

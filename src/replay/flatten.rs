@@ -16,7 +16,7 @@
 //! known shape reuse its column map, so flattening allocates only the
 //! decoded message and the output row.
 //!
-//! Not for: reading files ([`super::reader`]) or deciding what to compare.
+//! Not for: reading files ([`crate::mcap_read`]) or deciding what to compare.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -26,8 +26,8 @@ use prost_reflect::{
     ReflectMessage, Value,
 };
 
-use super::reader::SchemaRecord;
 use super::tolerance::Glob;
+use crate::mcap_read::SchemaRecord;
 
 /// The message type of a protobuf schema record: its `FileDescriptorSet`
 /// decoded and the message named by the record looked up.

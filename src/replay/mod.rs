@@ -17,12 +17,11 @@
 //! Data flow, all streaming (memory ∝ fields × aligned window, not file size):
 //!
 //! ```text
-//! reader (chunks, log-time order) ─┐  merge by key   flatten      align        metrics
-//! reader (chunks, log-time order) ─┴───────────────▶ (prost-     ─▶ (interp. ─▶ (sums,     ─▶ report
+//! mcap_read (chunks, time order)  ─┐  merge by key   flatten      align        metrics
+//! mcap_read (chunks, time order)  ─┴───────────────▶ (prost-     ─▶ (interp. ─▶ (sums,     ─▶ report
 //!                                                      reflect)      finer run)   extremes)
 //! ```
 //!
-//! - [`reader`]: [`Recording`], [`MessageStream`] (bounds-checked MCAP reading).
 //! - [`flatten`]: descriptor lookup, [`Flattener`], [`FieldTable`].
 //! - [`align`]: [`Alignment`], [`Aligner`], [`PositionClock`].
 //! - [`metrics`]: [`FieldAccumulator`] → [`FieldFigures`].
@@ -32,7 +31,8 @@
 //! - [`golden`]: the manifest of the golden regression recordings.
 //! - [`relog`]: `vbi replay` — recordings re-published under `/runs/<name>`, with `/diff/…`.
 //!
-//! Not for: writing recordings ([`crate::record`]) or running scenarios.
+//! Not for: reading MCAP records ([`crate::mcap_read`]), writing
+//! recordings ([`crate::record`]) or running scenarios.
 
 pub mod align;
 mod engine;
@@ -42,7 +42,6 @@ pub mod golden;
 pub mod metadata;
 pub mod metrics;
 pub mod plot;
-pub mod reader;
 pub mod relog;
 pub mod report;
 pub mod tolerance;
@@ -53,6 +52,5 @@ pub use error::ReplayError;
 pub use flatten::{FieldTable, Flattener};
 pub use metrics::{FieldAccumulator, FieldFigures, Peak};
 pub use plot::plot;
-pub use reader::{MessageStream, Recording};
 pub use report::{DiffReport, FieldDiff, TopicDiff};
 pub use tolerance::{Glob, Tolerance, Tolerances};

@@ -21,9 +21,9 @@
 
 use super::engine::{diff_with_series, DiffOptions, Series};
 use super::error::ReplayError;
-use super::reader::Recording;
 use super::report::DiffReport;
 use super::Alignment;
+use crate::mcap_read::Recording;
 use crate::record::proto::foxglove::{
     FrameTransform, FrameTransforms, SceneEntity, SceneUpdate, TextPrimitive,
 };
@@ -397,92 +397,6 @@ pub fn run_offsets(widths: &[f64]) -> Vec<f64> {
     (0..widths.len()).map(|k| -(k as f64) * spacing).collect()
 }
 
-/// The attachments of the MCAP at `path` (name, media type, data), read
-/// through its summary's attachment index; none for a file without one.
-///
-/// # Errors
-/// [`ReplayError::Io`] if the file cannot be read, [`ReplayError::Corrupt`]
-/// if an index points outside the file or at something else.
-pub fn attachments(path: &Path) -> Result<Vec<(String, String, Vec<u8>)>, ReplayError> {
-    use std::io::{Read, Seek, SeekFrom};
-    let io = |source| ReplayError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let corrupt = |reason: &str| ReplayError::Corrupt {
-        path: path.to_path_buf(),
-        reason: format!("attachment index: {reason}"),
-    };
-    let mut f = std::fs::File::open(path).map_err(io)?;
-    let size = f.metadata().map_err(io)?.len();
-    // Footer: opcode, length, summary start, summary offset start, CRC; magic.
-    if size < 8 + 29 + 8 {
-        return Ok(Vec::new());
-    }
-    let mut tail = [0u8; 29];
-    f.seek(SeekFrom::Start(size - 8 - 29)).map_err(io)?;
-    f.read_exact(&mut tail).map_err(io)?;
-    let u64_at = |b: &[u8], at: usize| -> Option<u64> {
-        b.get(at..at + 8)
-            .map(|s| u64::from_le_bytes(s.try_into().unwrap_or([0; 8])))
-    };
-    let u32_at = |b: &[u8], at: usize| -> Option<u32> {
-        b.get(at..at + 4)
-            .map(|s| u32::from_le_bytes(s.try_into().unwrap_or([0; 4])))
-    };
-    let summary_start = u64_at(&tail, 9).unwrap_or(0);
-    let footer_start = size - 8 - 29;
-    if summary_start == 0 || summary_start > footer_start {
-        return Ok(Vec::new());
-    }
-    let mut summary = vec![0u8; (footer_start - summary_start) as usize];
-    f.seek(SeekFrom::Start(summary_start)).map_err(io)?;
-    f.read_exact(&mut summary).map_err(io)?;
-    let mut out = Vec::new();
-    let mut at = 0usize;
-    while at + 9 <= summary.len() {
-        let op = summary[at];
-        let len = u64_at(&summary, at + 1).ok_or_else(|| corrupt("short record"))? as usize;
-        let body = summary
-            .get(at + 9..at + 9 + len)
-            .ok_or_else(|| corrupt("record past the summary"))?;
-        at += 9 + len;
-        // Attachment index: offset, length, …
-        if op != 0x0A {
-            continue;
-        }
-        let offset = u64_at(body, 0).ok_or_else(|| corrupt("short index"))?;
-        let length = u64_at(body, 8).ok_or_else(|| corrupt("short index"))?;
-        if offset.checked_add(length).is_none_or(|end| end > size) || length < 9 {
-            return Err(corrupt("points outside the file"));
-        }
-        let mut record = vec![0u8; length as usize];
-        f.seek(SeekFrom::Start(offset)).map_err(io)?;
-        f.read_exact(&mut record).map_err(io)?;
-        if record[0] != 0x09 {
-            return Err(corrupt("points at a record that is not an attachment"));
-        }
-        // Attachment: log_time, create_time, name, media_type, data (u64 length), crc.
-        let b = &record[9..];
-        let mut p = 16usize;
-        let string = |p: &mut usize| -> Option<String> {
-            let n = u32_at(b, *p)? as usize;
-            let s = b.get(*p + 4..*p + 4 + n)?;
-            *p += 4 + n;
-            Some(String::from_utf8_lossy(s).into_owned())
-        };
-        let name = string(&mut p).ok_or_else(|| corrupt("short attachment"))?;
-        let media = string(&mut p).ok_or_else(|| corrupt("short attachment"))?;
-        let n = u64_at(b, p).ok_or_else(|| corrupt("short attachment"))? as usize;
-        let data = b
-            .get(p + 8..p + 8 + n)
-            .ok_or_else(|| corrupt("short attachment"))?
-            .to_vec();
-        out.push((name, media, data));
-    }
-    Ok(out)
-}
-
 /// Re-publishes `inputs` into one MCAP at `out`, with `/diff/…` when there
 /// are two (time alignment only: MCAP log times are times).
 ///
@@ -645,9 +559,13 @@ pub fn replay_to_mcap_until(
             sink.write_metadata(&format!("runs/{}/{key}", input.name), &entries)
                 .map_err(out_err)?;
         }
-        for (name, media, data) in attachments(&input.path)? {
-            sink.attach(&format!("runs/{}/{name}", input.name), &media, &data)
-                .map_err(out_err)?;
+        for a in rec.attachment_data()? {
+            sink.attach(
+                &format!("runs/{}/{}", input.name, a.name),
+                &a.media_type,
+                &a.data,
+            )
+            .map_err(out_err)?;
         }
         let mut stream = rec.messages(None)?;
         let mut count = 0;

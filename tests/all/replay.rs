@@ -7,8 +7,9 @@ use crate::common;
 
 use prost_reflect::{DescriptorPool, DynamicMessage};
 use std::path::{Path, PathBuf};
+use vbi::mcap_read::Recording;
 use vbi::replay::relog::{replay_to_mcap, run_inputs};
-use vbi::replay::{Alignment, DiffOptions, Recording};
+use vbi::replay::{Alignment, DiffOptions};
 
 fn record(dir: &Path, name: &str, overrides: &[&str]) -> PathBuf {
     let out = dir.join(format!("{name}.mcap"));

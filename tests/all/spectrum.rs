@@ -20,8 +20,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
+use vbi::mcap_read::Recording;
 use vbi::replay::flatten::message_descriptor;
-use vbi::replay::{FieldTable, Flattener, Recording};
+use vbi::replay::{FieldTable, Flattener};
 
 fn vbi(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vbi"))

@@ -370,7 +370,7 @@ fn bad_traffic_input_names_the_key() {
 /// The `/traffic/vehicles` message and the `traffic` metadata of a recording.
 fn traffic_of(path: &std::path::Path) -> (vbi::record::proto::TrafficVehicles, String) {
     use prost::Message;
-    let rec = vbi::replay::Recording::open(path).expect("open");
+    let rec = vbi::mcap_read::Recording::open(path).expect("open");
     let ch = rec
         .channels()
         .values()
@@ -417,7 +417,7 @@ fn vbi_run_records_the_shipped_two_lane_traffic() {
     // The record's maximum is the largest of the per-vehicle maxima.
     let summary = {
         use prost::Message;
-        let rec = vbi::replay::Recording::open(&a).expect("open");
+        let rec = vbi::mcap_read::Recording::open(&a).expect("open");
         let ch = rec
             .channels()
             .values()

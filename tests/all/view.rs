@@ -6,8 +6,8 @@
 use crate::common;
 use prost::Message;
 use std::path::{Path, PathBuf};
+use vbi::mcap_read::Recording;
 use vbi::record::proto::foxglove::{FrameTransforms, SceneUpdate};
-use vbi::replay::Recording;
 
 /// Runs vbi in `dir`, asserting success; returns stderr.
 fn ok(dir: &Path, args: &[&str]) -> String {
@@ -365,10 +365,10 @@ fn replay_mcap_puts_each_run_in_its_own_frames_and_keeps_its_config() {
     let names: Vec<&str> = info.attachments.iter().map(|a| a.name.as_str()).collect();
     assert_eq!(names, ["runs/a/config.toml", "runs/b/config.toml"]);
     // The attachment is the run's own config, byte for byte.
-    let own = vbi::replay::relog::attachments(&dir.join("a.mcap")).unwrap();
-    let kept = vbi::replay::relog::attachments(&out).unwrap();
-    assert_eq!(own[0].2, kept[0].2);
-    assert_eq!(kept[0].1, "application/toml");
+    let attached = |path: &Path| Recording::open(path).unwrap().attachment_data().unwrap();
+    let (own, kept) = (attached(&dir.join("a.mcap")), attached(&out));
+    assert_eq!(own[0].data, kept[0].data);
+    assert_eq!(kept[0].media_type, "application/toml");
 }
 
 #[test]

@@ -7,9 +7,11 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Context};
+use vbi::mcap_read::Recording;
+use vbi::record::topics::MESSAGE_ENCODING;
 use vbi::record::Topic;
 use vbi::replay::flatten::message_descriptor;
-use vbi::replay::{FieldTable, Flattener, Recording};
+use vbi::replay::{FieldTable, Flattener};
 
 /// Field paths of the vbi schemas read here (`schemas/vbi/*.proto`).
 const ON_BRIDGE: &str = "on_bridge";
@@ -178,7 +180,7 @@ pub fn read_topics(
         if !topics.contains(&channel.topic) {
             continue;
         }
-        if channel.message_encoding != "protobuf" {
+        if channel.message_encoding != MESSAGE_ENCODING {
             bail!(
                 "{}: topic {} is {:?}, not protobuf: it cannot be read",
                 path.display(),

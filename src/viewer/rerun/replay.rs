@@ -15,12 +15,13 @@ use super::style::series_style;
 use super::{
     open, recording_id, send_properties, summary_text, write_error, RerunError, SIM_TIME, STEP,
 };
+use crate::mcap_read::{ReadError, Recording};
 use crate::record::proto::foxglove::SceneUpdate;
 use crate::record::proto::RunSummary;
 use crate::record::topics::{MESSAGE_ENCODING, SCHEMA_ENCODING};
 use crate::replay::flatten::message_descriptor;
 use crate::replay::relog::{differences, first_scene_extent, run_offsets, scene_spacing, RunInput};
-use crate::replay::{Alignment, DiffOptions, FieldTable, Flattener, Recording, ReplayError};
+use crate::replay::{Alignment, DiffOptions, FieldTable, Flattener, ReplayError};
 use crate::viewer::paths::{entity_path, series_name};
 use crate::viewer::RerunTarget;
 use ::rerun::{
@@ -39,6 +40,12 @@ pub enum ReplayToRerunError {
     /// The stream failed.
     #[error(transparent)]
     Rerun(#[from] RerunError),
+}
+
+impl From<ReadError> for ReplayToRerunError {
+    fn from(e: ReadError) -> Self {
+        Self::Replay(e.into())
+    }
 }
 
 /// What a replay sent.
