@@ -25,6 +25,14 @@
 //! exchanged), and because the interface map is affine a step ends after at
 //! most nt + 2 evaluations (3.9–4.0 per step in the three cases above).
 //!
+//! Under unilateral contact (docs/liftoff.md) the force iteration runs inside
+//! an active-set loop on the state at tₙ₊₁: iterate the forces with the
+//! touching tyres (a separated one carries exactly zero and leaves its
+//! vehicle's matrices, so the wheel flies free); release those whose
+//! converged force is tensile and restore those whose gap closed
+//! ([`crate::solver::contact::ContactState::settle`]); iterate again until
+//! the set is consistent, at most nt + 2 times.
+//!
 //! Two bridge subsystems share the loop ([`UncoupledStepper`]):
 //! [`modal::ModalBridge`] in the r-mode space (same [`crate::model::modal::ModalBasis`]
 //! and 2ξω as the coupled method) and [`full::FullBridge`] on the full FE model,
@@ -41,6 +49,7 @@ pub use full::FullBridge;
 pub use modal::ModalBridge;
 
 use crate::model::ShapeSample;
+use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::{SolverError, Stepper};
 use accel::InterfaceQuasiNewton;
@@ -106,6 +115,10 @@ pub trait BridgeSubsystem {
     /// Modal coordinates y, ẏ, ÿ of the current state (for the full model the
     /// M-orthogonal projection Φᵀ M U, and likewise for rates).
     fn modal_state_into(&self, q: &mut [f64], q_dot: &mut [f64], q_ddot: &mut [f64]);
+    /// The bridge's own state vector `level` (0: displacement, 1: velocity,
+    /// 2: acceleration; `unknowns` long), for a traffic run carrying it
+    /// over to a stepper with other vehicles.
+    fn state_mut(&mut self, level: usize) -> &mut [f64];
 }
 
 /// An uncoupled iterative stepper: the loop of the module docs around a bridge
@@ -137,6 +150,12 @@ pub struct UncoupledStepper<'a, B> {
     /// Per contact: base motion w + r, ẇ + ṙ seen by the tyre [m, m/s].
     base: Vec<f64>,
     base_rate: Vec<f64>,
+    /// Which contacts touch the deck (docs/liftoff.md).
+    contact: ContactState,
+    /// Per contact: compression δ = w + r − u of the state held and of the
+    /// step's trial [m] (unilateral runs).
+    compression_held: Vec<f64>,
+    compression: Vec<f64>,
     step: u64,
     started: bool,
     stats: IterationStats,
@@ -156,9 +175,21 @@ impl<'a> UncoupledStepper<'a, ModalBridge<'a>> {
         dt: f64,
         settings: IterationSettings,
     ) -> Result<Self, SolverError> {
+        Self::modal_at(problem, dt, settings, 0)
+    }
+
+    /// [`Self::modal`] starting at step `first` (t = first · Δt): bridge at
+    /// rest, vehicles in static equilibrium on the road under their wheels
+    /// then; the first [`Stepper::advance`] hands out that state.
+    pub fn modal_at(
+        problem: &'a Problem,
+        dt: f64,
+        settings: IterationSettings,
+        first: u64,
+    ) -> Result<Self, SolverError> {
         let nc = NewmarkConstants::new(dt)?;
         let bridge = ModalBridge::new(problem, nc);
-        Self::with_bridge(problem, nc, settings, bridge)
+        Self::with_bridge(problem, nc, settings, bridge, first)
     }
 }
 
@@ -170,9 +201,19 @@ impl<'a> UncoupledStepper<'a, FullBridge<'a>> {
         dt: f64,
         settings: IterationSettings,
     ) -> Result<Self, SolverError> {
+        Self::full_at(problem, dt, settings, 0)
+    }
+
+    /// [`Self::full`] starting at step `first`, as [`UncoupledStepper::modal_at`].
+    pub fn full_at(
+        problem: &'a Problem,
+        dt: f64,
+        settings: IterationSettings,
+        first: u64,
+    ) -> Result<Self, SolverError> {
         let nc = NewmarkConstants::new(dt)?;
         let bridge = FullBridge::new(problem, nc)?;
-        Self::with_bridge(problem, nc, settings, bridge)
+        Self::with_bridge(problem, nc, settings, bridge, first)
     }
 }
 
@@ -186,8 +227,8 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         nc: NewmarkConstants,
         settings: IterationSettings,
         bridge: B,
+        first: u64,
     ) -> Result<Self, SolverError> {
-        crate::solver::contact::require_bilateral(problem, "uncoupled")?;
         let contacts = problem.flat_contacts();
         let nt = contacts.len();
         let velocity = contacts
@@ -195,6 +236,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .map(|c| problem.traffic[c.vehicle].velocity)
             .collect();
         let vehicles = VehicleSubsystems::new(problem, &contacts, nc)?;
+        let contact = ContactState::new(problem, &contacts, nc.dt);
         let mut stepper = Self {
             problem,
             dt: nc.dt,
@@ -215,7 +257,10 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             w_dot: vec![0.0; nt],
             base: vec![0.0; nt],
             base_rate: vec![0.0; nt],
-            step: 0,
+            contact,
+            compression_held: vec![0.0; nt],
+            compression: vec![0.0; nt],
+            step: first,
             started: false,
             stats: IterationStats::default(),
             snapshot: Snapshot::for_problem(problem),
@@ -232,6 +277,20 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
     /// Number of bridge unknowns (modes or FE dofs).
     pub fn bridge_unknowns(&self) -> usize {
         self.bridge.unknowns()
+    }
+
+    /// State vector `level` (0: displacement, 1: velocity, 2: acceleration)
+    /// as (the bridge's own unknowns, every vehicle's dofs in problem
+    /// order); three levels. With [`Self::forces_mut`], what a traffic run
+    /// carries over to a stepper with other vehicles.
+    pub(crate) fn levels_mut(&mut self, level: usize) -> (&mut [f64], &mut [f64]) {
+        (self.bridge.state_mut(level), self.vehicles.state_mut(level))
+    }
+
+    /// The converged contact forces of the current state [N], the next
+    /// step's first guess.
+    pub(crate) fn forces_mut(&mut self) -> &mut [f64] {
+        &mut self.force
     }
 
     /// Contact positions, deck interpolation and roughness at time t \[s\].
@@ -263,7 +322,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
     /// equilibrium on the road under their wheels, accelerations from the
     /// equations of motion (no iteration: the deck's motion is known).
     fn initialise(&mut self) {
-        self.update_contacts(0.0);
+        self.update_contacts(self.step as f64 * self.dt);
         self.w.fill(0.0);
         self.w_dot.fill(0.0);
         self.set_base();
@@ -275,10 +334,36 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .initial_acceleration(&self.contacts, &self.force);
         self.bridge.initialise(&self.force);
         self.stats = IterationStats::default();
+        self.vehicles
+            .compression_into(&self.contacts, &self.base, &mut self.compression_held);
     }
 
-    /// One step tₙ → tₙ₊₁ with the force iteration; on success the trial
-    /// states are accepted.
+    /// Lifts vehicle `vehicle` by `height` [m] (every translational dof)
+    /// and releases it at rest above the road: its unilateral tyres separate
+    /// at once (free ends unloaded), the accelerations are those without
+    /// them (−g for a rigid body). The drop test of docs/liftoff.md. Call
+    /// before the first [`Stepper::advance`] (may allocate).
+    pub fn release_vehicle(&mut self, vehicle: usize, height: f64) {
+        self.vehicles.lift(vehicle, height);
+        for ci in 0..self.contacts.len() {
+            if self.contacts[ci].vehicle == vehicle {
+                self.contact.separate(ci);
+            }
+        }
+        self.vehicles
+            .set_touching(&self.contacts, self.contact.active());
+        self.vehicles
+            .forces_into(&self.contacts, &self.base, &self.base_rate, &mut self.force);
+        self.vehicles
+            .initial_acceleration(&self.contacts, &self.force);
+        self.bridge.initialise(&self.force);
+        self.vehicles
+            .compression_into(&self.contacts, &self.base, &mut self.compression_held);
+    }
+
+    /// One step tₙ → tₙ₊₁ with the force iteration (inside the active-set
+    /// loop under unilateral contact); on success the trial states are
+    /// accepted.
     fn newmark_step(&mut self) -> Result<(), SolverError> {
         let step = self.step + 1;
         let t = step as f64 * self.dt;
@@ -286,11 +371,77 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         self.bridge.prepare();
         self.vehicles.prepare();
         self.force_trial.copy_from_slice(&self.force);
+        let unilateral = self.contact.any_unilateral();
+        if unilateral {
+            self.contact.begin_step();
+        }
+        let limit = active_set_solve_limit(self.contacts.len());
+        let (mut solves, mut iterations) = (0, 0);
+        loop {
+            solves += 1;
+            if unilateral {
+                self.vehicles
+                    .set_touching(&self.contacts, self.contact.active());
+                for ci in 0..self.contacts.len() {
+                    if !self.contact.is_active(ci) {
+                        self.force_trial[ci] = 0.0;
+                    }
+                }
+            }
+            let residual = self.iterate_forces(step, t, &mut iterations)?;
+            self.stats = IterationStats {
+                iterations,
+                residual,
+            };
+            if !unilateral {
+                break;
+            }
+            self.vehicles
+                .compression_into(&self.contacts, &self.base, &mut self.compression);
+            let Some(ci) =
+                self.contact
+                    .settle(&self.force_image, &self.compression, &self.compression_held)
+            else {
+                break;
+            };
+            if solves >= limit {
+                let c = &self.contacts[ci];
+                return Err(SolverError::ContactCycle {
+                    step,
+                    time: t,
+                    vehicle: c.vehicle,
+                    wheel: c.local,
+                    solves,
+                });
+            }
+            // The next set's iteration starts from these forces.
+            self.force_trial.copy_from_slice(&self.force_image);
+        }
+        self.bridge.accept();
+        self.vehicles.accept();
+        self.force.copy_from_slice(&self.force_image);
+        if unilateral {
+            self.compression_held.copy_from_slice(&self.compression);
+        }
+        self.step = step;
+        Ok(())
+    }
+
+    /// The contact-force iteration of one step from the guess in
+    /// `force_trial` until ‖G(F) − F‖ ≤ tol ‖G(F)‖; counts its iterations
+    /// into `iterations` and returns the final relative disagreement.
+    fn iterate_forces(
+        &mut self,
+        step: u64,
+        t: f64,
+        iterations: &mut u32,
+    ) -> Result<f64, SolverError> {
         self.accel.reset();
         let max = self.settings.max_iterations.max(1);
         let mut k = 0;
         loop {
             k += 1;
+            *iterations += 1;
             self.bridge.trial(
                 &self.force_trial,
                 &self.velocity,
@@ -319,11 +470,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
                 f64::INFINITY
             };
             if rel <= self.settings.tol {
-                self.stats = IterationStats {
-                    iterations: k,
-                    residual: rel,
-                };
-                break;
+                return Ok(rel);
             }
             if k >= max || !rel.is_finite() {
                 return Err(SolverError::NotConverged {
@@ -337,11 +484,6 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             self.accel
                 .update(&mut self.force_trial, &self.force_image, &self.residual);
         }
-        self.bridge.accept();
-        self.vehicles.accept();
-        self.force.copy_from_slice(&self.force_image);
-        self.step = step;
-        Ok(())
     }
 
     fn fill_snapshot(&mut self) {
@@ -354,7 +496,11 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             .state_into(&mut snap.z, &mut snap.z_dot, &mut snap.z_ddot);
         snap.contact_force.copy_from_slice(&self.force);
         snap.deck_displacement.copy_from_slice(&self.w);
-        crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
+        if self.contact.any_unilateral() {
+            self.contact.fill_snapshot(snap, &self.compression_held);
+        } else {
+            crate::solver::contact::bilateral_gaps_into(&self.contacts, snap);
+        }
     }
 }
 
