@@ -2,6 +2,8 @@
 //!
 //! Code map (data flows top to bottom; a module may import only those above it):
 //!
+//! - [`palette`]: the colours and line styles every view shares (Rerun plots
+//!   and scene, `vbi plot`, `vbi diff --plot`, the Foxglove scene). No I/O.
 //! - [`model`]: the physics — bridge finite elements and their modes, vehicles,
 //!   deck roughness. No I/O.
 //! - [`solver`]: the coupled central-difference stepper (with unilateral tyre
@@ -24,6 +26,7 @@
 pub mod config;
 pub mod mcap_read;
 pub mod model;
+pub mod palette;
 pub mod record;
 pub mod replay;
 pub mod run;

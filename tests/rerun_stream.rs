@@ -148,14 +148,14 @@ fn a_replay_of_two_runs_with_differences_passes_rerun_rrd_verify() {
     // with the differences split per quantity.
     let (ok, dump) = rerun_cli(&["rrd", "print", "-vvv"], &[&out]);
     assert!(ok, "rerun rrd print: {}", &dump[..dump.len().min(2000)]);
-    let rgba = |c: vbi::viewer::palette::Rgb| u32::from_be_bytes([c.0, c.1, c.2, 255]).to_string();
+    let rgba = |c: vbi::palette::Rgb| u32::from_be_bytes([c.0, c.1, c.2, 255]).to_string();
     for needed in [
         "[example1-case2 · coupled vs uncoupled-modal]".to_owned(),
         "[dynamic w [m] — coupled]".into(),
         "[static w [m] — uncoupled]".into(),
         "[wheel 1 F [N] — uncoupled]".into(),
-        format!("[{}]", rgba(vbi::viewer::palette::run(0))),
-        format!("[{}]", rgba(vbi::viewer::palette::run(1))),
+        format!("[{}]", rgba(vbi::palette::run(0))),
+        format!("[{}]", rgba(vbi::palette::run(1))),
         "[uncoupled-modal]".into(),
         "[Summary: coupled]".into(),
         "[Midspan deflection w [m] (up +; static grey)]".into(),

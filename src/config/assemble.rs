@@ -8,13 +8,14 @@
 
 use super::build::Model;
 use super::load::{ConfigError, LoadedConfig};
+use super::probes::midspan_probe;
 use super::roughness::roughness;
 use super::vehicles::vehicle_run;
 use crate::model::fe_matrices::FullModel;
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
-use crate::model::{Deck, ShapeSample};
-use crate::solver::probe::{InfluenceFn, MidspanProbe};
+use crate::model::Deck;
+use crate::solver::probe::InfluenceFn;
 use crate::solver::problem::Problem;
 
 /// What a bridge kind hands to [`assemble`].
@@ -101,28 +102,4 @@ pub(super) fn assemble(cfg: &LoadedConfig, parts: BridgeParts) -> Result<Model, 
 
     let probe = midspan_probe(&problem, probe_x, probe_y, influence);
     Ok(Model::new(cfg, problem, probe, crossing_time))
-}
-
-/// The probe at (x, y) of `problem`'s deck: its modal contact vector, the
-/// static influence line and the static wheel loads of `problem`'s vehicles.
-pub(super) fn midspan_probe(
-    problem: &Problem,
-    x: f64,
-    y: f64,
-    influence: InfluenceFn,
-) -> MidspanProbe {
-    let r = problem.mode_count();
-    let mut shape = ShapeSample::EMPTY;
-    let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
-    problem.deck.shape_at_into(x, y, &mut shape);
-    problem
-        .modal
-        .contact_vector_into(&shape, &mut psi, &mut dpsi);
-    MidspanProbe {
-        x,
-        y,
-        psi,
-        influence,
-        static_loads: problem.static_wheel_loads(),
-    }
 }

@@ -1,13 +1,15 @@
-//! Config → the named point probes of `[[probes]]`: names checked (non-empty,
-//! unique), points checked on the deck, ψ computed once from the deck's own
-//! interpolation and the modal basis. Works for every deck the [`Problem`]
-//! carries (beam, plate, multi-span), since it only asks the [`Deck`] trait.
+//! Config → the probes of a model: the named point probes of `[[probes]]`
+//! (names checked non-empty and unique, points checked on the deck) and the
+//! midspan probe every model has, shared by plain and traffic assembly. ψ
+//! is computed once from the deck's own interpolation and the modal basis.
+//! Works for every deck the [`Problem`] carries (beam, plate, multi-span),
+//! since it only asks the [`Deck`] trait.
 //!
 //! [`Deck`]: crate::model::Deck
 
 use super::load::{ConfigError, LoadedConfig};
 use crate::model::ShapeSample;
-use crate::solver::probe::PointProbe;
+use crate::solver::probe::{InfluenceFn, MidspanProbe, PointProbe};
 use crate::solver::problem::Problem;
 
 /// The probes of `cfg` on `problem`'s deck, in config order.
@@ -60,4 +62,28 @@ pub(super) fn point_probes(
         });
     }
     Ok(out)
+}
+
+/// The probe at (x, y) of `problem`'s deck: its modal contact vector, the
+/// static influence line and the static wheel loads of `problem`'s vehicles.
+pub(super) fn midspan_probe(
+    problem: &Problem,
+    x: f64,
+    y: f64,
+    influence: InfluenceFn,
+) -> MidspanProbe {
+    let r = problem.mode_count();
+    let mut shape = ShapeSample::EMPTY;
+    let (mut psi, mut dpsi) = (vec![0.0; r], vec![0.0; r]);
+    problem.deck.shape_at_into(x, y, &mut shape);
+    problem
+        .modal
+        .contact_vector_into(&shape, &mut psi, &mut dpsi);
+    MidspanProbe {
+        x,
+        y,
+        psi,
+        influence,
+        static_loads: problem.static_wheel_loads(),
+    }
 }

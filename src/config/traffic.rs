@@ -482,7 +482,7 @@ pub(super) fn assemble_traffic(
     problem.traffic = runs;
     let crossing_time = problem.crossing_end_time();
 
-    let probe = super::assemble::midspan_probe(&problem, probe_x, probe_y, influence);
+    let probe = super::probes::midspan_probe(&problem, probe_x, probe_y, influence);
     let mut model = super::build::Model::new(cfg, problem, probe, crossing_time);
     model.traffic = Some(ActiveTraffic {
         deck,

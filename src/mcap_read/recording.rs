@@ -337,46 +337,7 @@ impl Recording {
         {
             return None;
         }
-        let inside = |offset: u64, length: u64| {
-            offset >= MAGIC_LEN
-                && length >= RECORD_PREFIX_LEN as u64
-                && offset
-                    .checked_add(length)
-                    .is_some_and(|end| end <= data_end)
-        };
-        let schemas = summary
-            .schemas
-            .iter()
-            .map(|(&id, s)| {
-                let record = SchemaRecord {
-                    name: s.name.clone(),
-                    encoding: s.encoding.clone(),
-                    data: s.data.to_vec(),
-                };
-                (id, record)
-            })
-            .collect();
-        let mut channels: BTreeMap<u16, ChannelInfo> = summary
-            .channels
-            .iter()
-            .map(|(&id, c)| {
-                let info = ChannelInfo {
-                    id,
-                    topic: c.topic.clone(),
-                    schema_id: c.schema.as_ref().map_or(0, |s| s.id),
-                    message_encoding: c.message_encoding.clone(),
-                    message_count: 0,
-                };
-                (id, info)
-            })
-            .collect();
-        for (id, &count) in &stats.channel_message_counts {
-            match channels.get_mut(id) {
-                Some(channel) => channel.message_count = count,
-                None if count == 0 => {}
-                None => return None,
-            }
-        }
+        let inside = |offset: u64, length: u64| inside_data(offset, length, data_end);
         let mut chunks = summary.chunk_indexes.clone();
         if !chunks
             .iter()
@@ -390,16 +351,8 @@ impl Recording {
             if !inside(index.offset, index.length) {
                 return None;
             }
-            let record = read_range(file, index.offset, index.length).ok()?;
-            if record[0] != op::METADATA {
-                return None;
-            }
-            match mcap::parse_record(op::METADATA, &record[RECORD_PREFIX_LEN..]) {
-                Ok(Record::Metadata(m)) => {
-                    metadata.insert(m.name, m.metadata);
-                }
-                _ => return None,
-            }
+            let (name, entries) = read_metadata(file, index.offset, index.length)?;
+            metadata.insert(name, entries);
         }
         let mut attachments = Vec::with_capacity(summary.attachment_indexes.len());
         for a in &summary.attachment_indexes {
@@ -414,8 +367,8 @@ impl Recording {
             attachments.push((info, (a.offset, a.length)));
         }
         Some(Indexed {
-            schemas,
-            channels,
+            schemas: summary_schemas(&summary),
+            channels: summary_channels(&summary, &stats.channel_message_counts)?,
             metadata,
             attachments,
             message_count: stats.message_count,
@@ -471,6 +424,79 @@ impl Recording {
             self.disorder = disorder;
         }
         Ok(())
+    }
+}
+
+/// Whether the record at `offset` of `length` bytes lies inside the data
+/// section, which ends at `data_end`.
+fn inside_data(offset: u64, length: u64, data_end: u64) -> bool {
+    offset >= MAGIC_LEN
+        && length >= RECORD_PREFIX_LEN as u64
+        && offset
+            .checked_add(length)
+            .is_some_and(|end| end <= data_end)
+}
+
+/// The schema records of a summary.
+fn summary_schemas(summary: &Summary) -> BTreeMap<u16, SchemaRecord> {
+    summary
+        .schemas
+        .iter()
+        .map(|(&id, s)| {
+            let record = SchemaRecord {
+                name: s.name.clone(),
+                encoding: s.encoding.clone(),
+                data: s.data.to_vec(),
+            };
+            (id, record)
+        })
+        .collect()
+}
+
+/// The channels of a summary with the statistics' message counts; `None`
+/// if the statistics count messages on a channel the summary lacks.
+fn summary_channels(
+    summary: &Summary,
+    counts: &BTreeMap<u16, u64>,
+) -> Option<BTreeMap<u16, ChannelInfo>> {
+    let mut channels: BTreeMap<u16, ChannelInfo> = summary
+        .channels
+        .iter()
+        .map(|(&id, c)| {
+            let info = ChannelInfo {
+                id,
+                topic: c.topic.clone(),
+                schema_id: c.schema.as_ref().map_or(0, |s| s.id),
+                message_encoding: c.message_encoding.clone(),
+                message_count: 0,
+            };
+            (id, info)
+        })
+        .collect();
+    for (id, &count) in counts {
+        match channels.get_mut(id) {
+            Some(channel) => channel.message_count = count,
+            None if count == 0 => {}
+            None => return None,
+        }
+    }
+    Some(channels)
+}
+
+/// The metadata record a metadata index points at (name, entries); `None`
+/// if the place holds no metadata record.
+fn read_metadata(
+    file: &mut File,
+    offset: u64,
+    length: u64,
+) -> Option<(String, BTreeMap<String, String>)> {
+    let record = read_range(file, offset, length).ok()?;
+    if record[0] != op::METADATA {
+        return None;
+    }
+    match mcap::parse_record(op::METADATA, &record[RECORD_PREFIX_LEN..]) {
+        Ok(Record::Metadata(m)) => Some((m.name, m.metadata)),
+        _ => None,
     }
 }
 

@@ -278,17 +278,27 @@ impl MessageStream {
                 }
                 self.next_chunk += 1;
                 if let Some(cursor) = self.load_indexed(index)? {
-                    self.loaded.push(cursor);
+                    self.keep(cursor);
                 }
             },
             Layout::Linear => {
                 while self.loaded.is_empty() && !self.done {
                     if let Some(cursor) = self.load_linear()? {
-                        self.loaded.push(cursor);
+                        self.keep(cursor);
                     }
                 }
                 Ok(())
             }
+        }
+    }
+
+    /// Keeps `cursor` if it holds a message to yield. A chunk with none (a
+    /// writer's first chunk holds only schemas and channels; a filter may
+    /// skip all of a chunk) must not stay loaded: the linear pass loads the
+    /// next record only once nothing is loaded.
+    fn keep(&mut self, cursor: ChunkCursor) {
+        if cursor.head().is_some() {
+            self.loaded.push(cursor);
         }
     }
 
@@ -426,78 +436,90 @@ impl MessageStream {
         let mut body = vec![0u8; length as usize];
         self.reader.read_exact(&mut body).map_err(|e| self.io(e))?;
         match opcode {
-            op::CHUNK => {
-                let cursor = self.chunk_cursor(at, &body)?;
-                if let Some(survey) = self.survey.as_mut() {
-                    let times = cursor.entries.iter().map(|e| e.log_time);
-                    survey.chunks.push(ChunkIndex {
-                        message_start_time: times.clone().min().unwrap_or(0),
-                        message_end_time: times.max().unwrap_or(0),
-                        chunk_start_offset: at,
-                        chunk_length: RECORD_PREFIX_LEN as u64 + length,
-                        message_index_offsets: BTreeMap::new(),
-                        message_index_length: 0,
-                        compression: String::new(),
-                        compressed_size: 0,
-                        uncompressed_size: 0,
-                    });
-                }
-                Ok(Some(cursor))
-            }
-            op::MESSAGE => {
-                let Some(entry) = message_entry(0, &body) else {
-                    return Err(self.corrupt(format!("short message record at byte {at}")));
+            op::CHUNK => self.linear_chunk(at, &body).map(Some),
+            op::MESSAGE => self.loose_message(at, body),
+            _ => self.survey_record(at, opcode, &body).map(|()| None),
+        }
+    }
+
+    /// The chunk record `body` at file offset `at`, as a cursor; the survey
+    /// indexes it if it holds messages.
+    fn linear_chunk(&mut self, at: u64, body: &[u8]) -> Result<ChunkCursor, ReadError> {
+        let cursor = self.chunk_cursor(at, body)?;
+        if let Some(survey) = self.survey.as_mut().filter(|_| cursor.head().is_some()) {
+            let times = cursor.entries.iter().map(|e| e.log_time);
+            survey.chunks.push(ChunkIndex {
+                message_start_time: times.clone().min().unwrap_or(0),
+                message_end_time: times.max().unwrap_or(0),
+                chunk_start_offset: at,
+                chunk_length: (RECORD_PREFIX_LEN + body.len()) as u64,
+                message_index_offsets: BTreeMap::new(),
+                message_index_length: 0,
+                compression: String::new(),
+                compressed_size: 0,
+                uncompressed_size: 0,
+            });
+        }
+        Ok(cursor)
+    }
+
+    /// The message record `body` at file offset `at`, outside any chunk, as
+    /// a cursor of its own (`None` if the filter skips its channel).
+    fn loose_message(&mut self, at: u64, body: Vec<u8>) -> Result<Option<ChunkCursor>, ReadError> {
+        let Some(entry) = message_entry(0, &body) else {
+            return Err(self.corrupt(format!("short message record at byte {at}")));
+        };
+        if self
+            .known_channels
+            .as_ref()
+            .is_some_and(|k| !k.contains(&entry.channel))
+        {
+            return Err(self.corrupt(format!(
+                "the message at byte {at} is on channel {}, which the file does not declare",
+                entry.channel
+            )));
+        }
+        if let Some(survey) = self.survey.as_mut() {
+            survey.loose += 1;
+        }
+        if self
+            .filter
+            .as_ref()
+            .is_some_and(|f| !f.contains(&entry.channel))
+        {
+            return Ok(None);
+        }
+        let entry = Entry {
+            start: entry.start - RECORD_PREFIX_LEN,
+            end: entry.end - RECORD_PREFIX_LEN,
+            ..entry
+        };
+        Ok(Some(ChunkCursor {
+            content: body,
+            entries: vec![entry],
+            next: 0,
+        }))
+    }
+
+    /// A schema, channel, metadata or attachment record `body` at file
+    /// offset `at`, parsed for the survey.
+    fn survey_record(&mut self, at: u64, opcode: u8, body: &[u8]) -> Result<(), ReadError> {
+        let record = mcap::parse_record(opcode, body)
+            .map_err(|e| self.corrupt(format!("record at byte {at}: {e}")))?;
+        if let Some(survey) = self.survey.as_mut() {
+            if let Record::Attachment { header, data, .. } = record {
+                let info = AttachmentInfo {
+                    name: header.name,
+                    media_type: header.media_type,
+                    size_bytes: data.len() as u64,
                 };
-                if self
-                    .known_channels
-                    .as_ref()
-                    .is_some_and(|k| !k.contains(&entry.channel))
-                {
-                    return Err(self.corrupt(format!(
-                        "the message at byte {at} is on channel {}, which the file does not declare",
-                        entry.channel
-                    )));
-                }
-                if let Some(survey) = self.survey.as_mut() {
-                    survey.loose += 1;
-                }
-                if self
-                    .filter
-                    .as_ref()
-                    .is_some_and(|f| !f.contains(&entry.channel))
-                {
-                    return Ok(None);
-                }
-                let entry = Entry {
-                    start: entry.start - RECORD_PREFIX_LEN,
-                    end: entry.end - RECORD_PREFIX_LEN,
-                    ..entry
-                };
-                Ok(Some(ChunkCursor {
-                    content: body,
-                    entries: vec![entry],
-                    next: 0,
-                }))
-            }
-            _ => {
-                let record = mcap::parse_record(opcode, &body)
-                    .map_err(|e| self.corrupt(format!("record at byte {at}: {e}")))?;
-                if let Some(survey) = self.survey.as_mut() {
-                    if let Record::Attachment { header, data, .. } = record {
-                        let info = AttachmentInfo {
-                            name: header.name,
-                            media_type: header.media_type,
-                            size_bytes: data.len() as u64,
-                        };
-                        let place = (at, RECORD_PREFIX_LEN as u64 + length);
-                        survey.attachments.push((info, place));
-                    } else {
-                        survey.record(record);
-                    }
-                }
-                Ok(None)
+                let place = (at, (RECORD_PREFIX_LEN + body.len()) as u64);
+                survey.attachments.push((info, place));
+            } else {
+                survey.record(record);
             }
         }
+        Ok(())
     }
 }
 

@@ -1,7 +1,7 @@
 //! Figures of recordings, in one style for `vbi plot` and `vbi diff --plot`:
 //! one panel per quantity stacked over a shared x axis (time or vehicle 0's
 //! position), axis titles with units, curves coloured by
-//! [`crate::viewer::palette`], and the legend in its own column at the
+//! [`crate::palette`], and the legend in its own column at the
 //! right of each panel, so it never hides a curve. Drawn through any
 //! plotters backend (the SVG one here; the CLI adds a PNG one with a bundled
 //! font).
@@ -27,9 +27,9 @@ use super::flatten::message_descriptor;
 use super::report::{DiffReport, FieldDiff};
 use super::{FieldTable, Flattener, ReplayError};
 use crate::mcap_read::Recording;
+use crate::palette::{self, Dash, Rgb};
+use crate::record::quantities::unit_of;
 use crate::record::topics::{MESSAGE_ENCODING, SCHEMA_ENCODING};
-use crate::viewer::palette::{self, Dash, Rgb};
-use crate::viewer::paths::unit_of;
 
 /// Most points drawn per series (one aligned sample in ⌈n / MAX_POINTS⌉).
 pub const MAX_POINTS: u64 = 2000;
@@ -279,27 +279,7 @@ pub fn report_figure(inputs: &[PlotInput], axis: XAxis) -> Result<Figure, Replay
     let mut accel = Vec::new();
     let several = inputs.len() > 1;
     for (k, input) in inputs.iter().enumerate() {
-        let recording = Recording::open(&input.path)?;
-        let topics: BTreeSet<String> = recording
-            .channels()
-            .values()
-            .map(|c| c.topic.clone())
-            .filter(|t| {
-                t == "/bridge/midspan"
-                    || (t.starts_with("/vehicles/")
-                        && (t.ends_with("/contacts") || t.ends_with("/state")))
-            })
-            .collect();
-        if topics.is_empty() {
-            return Err(ReplayError::Inputs {
-                reason: format!(
-                    "{} has no /bridge/midspan or /vehicles/<i>/… topic to plot: \
-                     give --topic and --field",
-                    input.path.display()
-                ),
-            });
-        }
-        let data = read_topics(&input.path, &topics)?;
+        let data = read_topics(&input.path, &report_topics(&input.path)?)?;
         let position = data
             .get(&(STATE_POSITION.0.into(), STATE_POSITION.1.into()))
             .cloned()
@@ -339,76 +319,114 @@ pub fn report_figure(inputs: &[PlotInput], axis: XAxis) -> Result<Figure, Replay
             };
             midspan.push((format!("static{suffix}"), color, Dash::Dashed, xy(s)));
         }
-        let vehicles: BTreeSet<usize> = data.keys().filter_map(|(t, _)| vehicle_of(t)).collect();
-        let many_vehicles = vehicles.len() > 1;
-        let mut wheel_no = 0;
-        for i in &vehicles {
-            let topic = format!("/vehicles/{i}/contacts");
-            let mut wheels: Vec<(usize, &Vec<(u64, f64)>)> = data
-                .iter()
-                .filter(|((t, f), _)| {
-                    *t == topic && f.starts_with("wheels[") && f.ends_with("].force")
-                })
-                .filter_map(|((_, f), s)| first_index(f).map(|j| (j, s)))
-                .collect();
-            wheels.sort_by_key(|w| w.0);
-            for (j, s) in wheels {
-                let who = if many_vehicles {
-                    format!("vehicle {i} wheel {j}")
-                } else {
-                    format!("wheel {j}")
-                };
-                forces.push((
-                    format!("{who}{suffix}"),
-                    palette::wheel(wheel_no),
-                    palette::run_dash(k),
-                    xy(s),
-                ));
-                wheel_no += 1;
-            }
-            if let Some(s) = get(&format!("/vehicles/{i}/state"), "z_ddot[0]") {
-                accel.push((
-                    format!("vehicle {i}{suffix}"),
-                    if several {
-                        palette::run_shade(k, *i, vehicles.len())
-                    } else {
-                        palette::run(*i)
-                    },
-                    palette::run_dash(if several { k } else { 0 }),
-                    xy(s),
-                ));
-            }
-        }
+        vehicle_curves(&data, (k, several), &suffix, &xy, &mut forces, &mut accel);
     }
-    let mut panels = Vec::new();
-    if !midspan.is_empty() {
-        panels.push(panel(
-            "Midspan deflection (up +)",
-            "deflection w",
-            "m",
-            midspan,
-        ));
-    }
-    if !forces.is_empty() {
-        panels.push(panel(
+    let panels = [
+        ("Midspan deflection (up +)", "deflection w", "m", midspan),
+        (
             "Contact force per wheel (compression +)",
             "contact force F",
             "N",
             forces,
-        ));
-    }
-    if !accel.is_empty() {
-        panels.push(panel(
+        ),
+        (
             "Vehicle body acceleration (first dof: bounce)",
             "acceleration",
             "m/s²",
             accel,
-        ));
-    }
+        ),
+    ];
     Ok(Figure {
         x_label: x_label(axis),
-        panels,
+        panels: panels
+            .into_iter()
+            .filter(|p| !p.3.is_empty())
+            .map(|(title, quantity, unit, curves)| panel(title, quantity, unit, curves))
+            .collect(),
     })
+}
+
+/// Samples (log time \[ns\], value) → points (x, y) on the figure's axis.
+type ToPoints<'a> = &'a dyn Fn(&[(u64, f64)]) -> Vec<(f64, f64)>;
+
+/// The contact force of every wheel and the body acceleration of every
+/// vehicle in `data`, of run `k` (`several`: one of several overlaid), as
+/// curves over `xy`'s axis.
+fn vehicle_curves(
+    data: &TopicSamples,
+    (k, several): (usize, bool),
+    suffix: &str,
+    xy: ToPoints<'_>,
+    forces: &mut Vec<RawCurve>,
+    accel: &mut Vec<RawCurve>,
+) {
+    let vehicles: BTreeSet<usize> = data.keys().filter_map(|(t, _)| vehicle_of(t)).collect();
+    let many_vehicles = vehicles.len() > 1;
+    let mut wheel_no = 0;
+    for i in &vehicles {
+        let topic = format!("/vehicles/{i}/contacts");
+        let mut wheels: Vec<(usize, &Vec<(u64, f64)>)> = data
+            .iter()
+            .filter(|((t, f), _)| *t == topic && f.starts_with("wheels[") && f.ends_with("].force"))
+            .filter_map(|((_, f), s)| first_index(f).map(|j| (j, s)))
+            .collect();
+        wheels.sort_by_key(|w| w.0);
+        for (j, s) in wheels {
+            let who = if many_vehicles {
+                format!("vehicle {i} wheel {j}")
+            } else {
+                format!("wheel {j}")
+            };
+            forces.push((
+                format!("{who}{suffix}"),
+                palette::wheel(wheel_no),
+                palette::run_dash(k),
+                xy(s),
+            ));
+            wheel_no += 1;
+        }
+        if let Some(s) = data.get(&(format!("/vehicles/{i}/state"), "z_ddot[0]".to_owned())) {
+            accel.push((
+                format!("vehicle {i}{suffix}"),
+                if several {
+                    palette::run_shade(k, *i, vehicles.len())
+                } else {
+                    palette::run(*i)
+                },
+                palette::run_dash(if several { k } else { 0 }),
+                xy(s),
+            ));
+        }
+    }
+}
+
+/// The topics of the recording at `path` that the report figure plots.
+///
+/// # Errors
+/// [`ReplayError`] of the recording; [`ReplayError::Inputs`] when it has
+/// none of them.
+fn report_topics(path: &Path) -> Result<BTreeSet<String>, ReplayError> {
+    let recording = Recording::open(path)?;
+    let topics: BTreeSet<String> = recording
+        .channels()
+        .values()
+        .map(|c| c.topic.clone())
+        .filter(|t| {
+            t == "/bridge/midspan"
+                || (t.starts_with("/vehicles/")
+                    && (t.ends_with("/contacts") || t.ends_with("/state")))
+        })
+        .collect();
+    if topics.is_empty() {
+        return Err(ReplayError::Inputs {
+            reason: format!(
+                "{} has no /bridge/midspan or /vehicles/<i>/… topic to plot: \
+                 give --topic and --field",
+                path.display()
+            ),
+        });
+    }
+    Ok(topics)
 }
 
 /// One panel per (topic, field) of `fields`, every recording overlaid.
@@ -511,32 +529,9 @@ pub fn draw_figure<DB: DrawingBackend>(
     {
         let (w, _) = area.dim_in_pixel();
         let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
-        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for c in &panel.curves {
-            for &(x, y) in c
-                .points
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-            {
-                x0 = x0.min(x);
-                x1 = x1.max(x);
-                y0 = y0.min(y);
-                y1 = y1.max(y);
-            }
-        }
-        if !(x0.is_finite() && y0.is_finite()) {
+        let Some(((x0, x1), (y0, y1))) = panel_ranges(panel) else {
             continue;
-        }
-        if x1 <= x0 {
-            x1 = x0 + 1.0;
-        }
-        let pad = if y1 > y0 {
-            0.06 * (y1 - y0)
-        } else {
-            y0.abs().max(1.0) * 0.05
         };
-        let (y0, y1) = (y0 - pad, y1 + pad);
         // The x axis title only under the last panel (shared axis).
         let last = k + 1 == figure.panels.len();
         let mut chart = ChartBuilder::on(&plot_area)
@@ -604,6 +599,37 @@ pub fn draw_figure<DB: DrawingBackend>(
         draw_legend(&legend_area, panel).map_err(e)?;
     }
     root.present().map_err(e)
+}
+
+/// The x and y ranges of `panel`'s finite points, y padded so no curve
+/// touches the frame; `None` without a finite point.
+fn panel_ranges(panel: &Panel) -> Option<((f64, f64), (f64, f64))> {
+    let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in &panel.curves {
+        for &(x, y) in c
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+        {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return None;
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    let pad = if y1 > y0 {
+        0.06 * (y1 - y0)
+    } else {
+        y0.abs().max(1.0) * 0.05
+    };
+    Some(((x0, x1), (y0 - pad, y1 + pad)))
 }
 
 /// The legend of `panel` in its own column: a line sample and the label

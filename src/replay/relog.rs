@@ -28,7 +28,7 @@ use crate::record::proto::foxglove::{
     FrameTransform, FrameTransforms, SceneEntity, SceneUpdate, TextPrimitive,
 };
 use crate::record::topics::{time_ns, MESSAGE_ENCODING, SCHEMA_ENCODING};
-use crate::record::{McapSink, Topic};
+use crate::record::{ChannelId, McapSink, RecordError, Topic};
 use prost::Message;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -456,109 +456,12 @@ pub fn replay_to_mcap_until(
     let offsets = run_offsets(&widths);
     let mut sink = McapSink::create(out).map_err(out_err)?;
     let mut summary = ReplaySummary::default();
-    let decode_err = |rec: &Recording, topic: &str, schema: &str, t: u64, e: prost::DecodeError| {
-        ReplayError::Decode {
-            path: rec.path().to_path_buf(),
-            topic: topic.to_owned(),
-            schema: schema.to_owned(),
-            log_time_ns: t,
-            reason: e.to_string(),
-        }
-    };
     let with_scene: Vec<bool> = widths.iter().map(|w| *w > 0.0).collect();
-    if with_scene.iter().any(|s| *s) {
-        // Where each run's bridge sits, and its name above the deck.
-        let tf_ch = sink
-            .add_channel(REPLAY_TF, &Topic::Tf.schema_name())
-            .map_err(out_err)?;
-        let label_ch = sink
-            .add_channel(LABELS_TOPIC, &Topic::Scene.schema_name())
-            .map_err(out_err)?;
-        let mut tfs = FrameTransforms::default();
-        let mut labels = SceneUpdate::default();
-        for ((input, y), _) in inputs
-            .iter()
-            .zip(&offsets)
-            .zip(&with_scene)
-            .filter(|x| *x.1)
-        {
-            let bridge = run_frame(&input.name, crate::scene::BRIDGE_FRAME);
-            tfs.transforms.push(FrameTransform {
-                timestamp: Some(prost_types::Timestamp::default()),
-                parent_frame_id: WORLD_FRAME.to_owned(),
-                child_frame_id: bridge.clone(),
-                translation: Some(crate::record::proto::foxglove::Vector3 {
-                    x: 0.0,
-                    y: *y,
-                    z: 0.0,
-                }),
-                rotation: Some(crate::record::proto::foxglove::Quaternion {
-                    x: 0.0,
-                    y: 0.0,
-                    z: 0.0,
-                    w: 1.0,
-                }),
-            });
-            labels.entities.push(SceneEntity {
-                timestamp: Some(prost_types::Timestamp::default()),
-                frame_id: bridge,
-                id: format!("label/{}", input.name),
-                frame_locked: true,
-                texts: vec![TextPrimitive {
-                    pose: Some(crate::record::proto::foxglove::Pose {
-                        position: Some(crate::record::proto::foxglove::Vector3 {
-                            x: 0.0,
-                            y: 0.0,
-                            z: 1.0,
-                        }),
-                        orientation: None,
-                    }),
-                    billboard: true,
-                    font_size: 14.0,
-                    scale_invariant: true,
-                    color: Some(crate::record::proto::foxglove::Color {
-                        r: 1.0,
-                        g: 1.0,
-                        b: 1.0,
-                        a: 1.0,
-                    }),
-                    text: format!("run {}", input.name),
-                }],
-                ..Default::default()
-            });
-        }
-        sink.write(tf_ch, 0, &tfs).map_err(out_err)?;
-        sink.write(label_ch, 0, &labels).map_err(out_err)?;
-    }
+    write_run_frames(&mut sink, inputs, &offsets, &with_scene).map_err(out_err)?;
     let mut buf = Vec::new();
     let mut last_ns = 0;
     for (input, rec) in inputs.iter().zip(&recordings) {
-        let mut routes = BTreeMap::new();
-        for ch in rec.channels().values() {
-            let (name, encoding, data) = match rec.schema(ch.schema_id) {
-                Some(s) => (s.name.as_str(), s.encoding.as_str(), s.data.as_slice()),
-                None => ("", "", &[][..]),
-            };
-            let id = sink
-                .add_raw_channel(
-                    &run_topic(&input.name, &ch.topic),
-                    name,
-                    encoding,
-                    data,
-                    &ch.message_encoding,
-                )
-                .map_err(out_err)?;
-            let protobuf = encoding == SCHEMA_ENCODING && ch.message_encoding == MESSAGE_ENCODING;
-            routes.insert(
-                ch.id,
-                (id, protobuf.then(|| name.to_owned()), ch.topic.clone()),
-            );
-        }
-        for (key, entries) in rec.metadata() {
-            let entries: BTreeMap<String, String> = entries.clone();
-            sink.write_metadata(&format!("runs/{}/{key}", input.name), &entries)
-                .map_err(out_err)?;
-        }
+        let routes = add_run_channels(&mut sink, input, rec).map_err(out_err)?;
         for a in rec.attachment_data()? {
             sink.attach(
                 &format!("runs/{}/{}", input.name, a.name),
@@ -582,7 +485,7 @@ pub fn replay_to_mcap_until(
             {
                 Some(Ok(())) => sink.write_raw(*id, m.log_time, &buf).map_err(out_err)?,
                 Some(Err(e)) => {
-                    return Err(decode_err(
+                    return Err(decode_error(
                         rec,
                         topic,
                         schema.as_deref().unwrap_or_default(),
@@ -601,49 +504,188 @@ pub fn replay_to_mcap_until(
         }
     }
     if interrupt.load(Ordering::Relaxed) {
-        let ch = sink.add_topic(Topic::RunSummary).map_err(out_err)?;
         let written: u64 = summary.messages.values().sum();
-        let time = last_ns as f64 / crate::record::topics::NS_PER_S;
-        let message = crate::record::proto::RunSummary {
-            method: "replay".to_owned(),
-            status: crate::record::proto::Status::Interrupted as i32,
-            failure_reason: format!(
-                "replay interrupted by a signal (Ctrl-C, SIGTERM or SIGHUP) after {written} \
-                 messages; no /diff topics written"
-            ),
-            simulated_time: time,
-            ..Default::default()
-        };
-        sink.write(ch, last_ns, &message).map_err(out_err)?;
+        let time = write_interrupted(&mut sink, written, last_ns).map_err(out_err)?;
         sink.finish().map_err(out_err)?;
         summary.interrupted = Some(time);
         return Ok(summary);
     }
     if let Some(d) = &diffs {
-        for (topic, t) in &d.topics {
-            if t.rows.is_empty() {
-                continue;
-            }
-            let (schema_name, schema) = diff_schema(topic, &t.fields);
-            let id = sink
-                .add_raw_channel(
-                    &diff_topic(topic),
-                    &schema_name,
-                    SCHEMA_ENCODING,
-                    &schema,
-                    MESSAGE_ENCODING,
-                )
-                .map_err(out_err)?;
-            for (key, values) in &t.rows {
-                encode_diff_row(values, &mut buf);
-                let ns = time_ns(*key);
-                sink.write_raw(id, ns, &buf).map_err(out_err)?;
-            }
-            summary.diff_topics.insert(diff_topic(topic), t.rows.len());
-        }
+        write_diff_topics(&mut sink, d, &mut summary, &mut buf).map_err(out_err)?;
     }
     sink.finish().map_err(out_err)?;
     Ok(summary)
+}
+
+/// A message of `rec` on `topic` at `t` \[ns\] that does not decode as `schema`.
+fn decode_error(
+    rec: &Recording,
+    topic: &str,
+    schema: &str,
+    t: u64,
+    e: prost::DecodeError,
+) -> ReplayError {
+    ReplayError::Decode {
+        path: rec.path().to_path_buf(),
+        topic: topic.to_owned(),
+        schema: schema.to_owned(),
+        log_time_ns: t,
+        reason: e.to_string(),
+    }
+}
+
+/// The `/run/summary` of a replay stopped by a signal after `written`
+/// messages, the last at `last_ns`; the simulated time reached \[s\].
+fn write_interrupted(sink: &mut McapSink, written: u64, last_ns: u64) -> Result<f64, RecordError> {
+    let ch = sink.add_topic(Topic::RunSummary)?;
+    let time = last_ns as f64 / crate::record::topics::NS_PER_S;
+    let message = crate::record::proto::RunSummary {
+        method: "replay".to_owned(),
+        status: crate::record::proto::Status::Interrupted as i32,
+        failure_reason: format!(
+            "replay interrupted by a signal (Ctrl-C, SIGTERM or SIGHUP) after {written} \
+             messages; no /diff topics written"
+        ),
+        simulated_time: time,
+        ..Default::default()
+    };
+    sink.write(ch, last_ns, &message)?;
+    Ok(time)
+}
+
+/// Where the messages of one channel of a run go: the replay's channel,
+/// the protobuf schema name when its messages are renamed into the run's
+/// frames, and the input topic (for errors).
+type Route = (ChannelId, Option<String>, String);
+
+/// The channels of run `input` (recording `rec`) under `/runs/<name>`, and
+/// its metadata records; the route of each input channel.
+fn add_run_channels(
+    sink: &mut McapSink,
+    input: &RunInput,
+    rec: &Recording,
+) -> Result<BTreeMap<u16, Route>, RecordError> {
+    let mut routes = BTreeMap::new();
+    for ch in rec.channels().values() {
+        let (name, encoding, data) = match rec.schema(ch.schema_id) {
+            Some(s) => (s.name.as_str(), s.encoding.as_str(), s.data.as_slice()),
+            None => ("", "", &[][..]),
+        };
+        let id = sink.add_raw_channel(
+            &run_topic(&input.name, &ch.topic),
+            name,
+            encoding,
+            data,
+            &ch.message_encoding,
+        )?;
+        let protobuf = encoding == SCHEMA_ENCODING && ch.message_encoding == MESSAGE_ENCODING;
+        routes.insert(
+            ch.id,
+            (id, protobuf.then(|| name.to_owned()), ch.topic.clone()),
+        );
+    }
+    for (key, entries) in rec.metadata() {
+        let entries: BTreeMap<String, String> = entries.clone();
+        sink.write_metadata(&format!("runs/{}/{key}", input.name), &entries)?;
+    }
+    Ok(routes)
+}
+
+/// The frames that place each run's bridge side by side (`/tf`) and the
+/// run's name above its deck; nothing if no run has a scene.
+fn write_run_frames(
+    sink: &mut McapSink,
+    inputs: &[RunInput],
+    offsets: &[f64],
+    with_scene: &[bool],
+) -> Result<(), RecordError> {
+    if !with_scene.iter().any(|s| *s) {
+        return Ok(());
+    }
+    // Where each run's bridge sits, and its name above the deck.
+    let tf_ch = sink.add_channel(REPLAY_TF, &Topic::Tf.schema_name())?;
+    let label_ch = sink.add_channel(LABELS_TOPIC, &Topic::Scene.schema_name())?;
+    let mut tfs = FrameTransforms::default();
+    let mut labels = SceneUpdate::default();
+    for ((input, y), _) in inputs.iter().zip(offsets).zip(with_scene).filter(|x| *x.1) {
+        let bridge = run_frame(&input.name, crate::scene::BRIDGE_FRAME);
+        tfs.transforms.push(FrameTransform {
+            timestamp: Some(prost_types::Timestamp::default()),
+            parent_frame_id: WORLD_FRAME.to_owned(),
+            child_frame_id: bridge.clone(),
+            translation: Some(crate::record::proto::foxglove::Vector3 {
+                x: 0.0,
+                y: *y,
+                z: 0.0,
+            }),
+            rotation: Some(crate::record::proto::foxglove::Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            }),
+        });
+        labels.entities.push(SceneEntity {
+            timestamp: Some(prost_types::Timestamp::default()),
+            frame_id: bridge,
+            id: format!("label/{}", input.name),
+            frame_locked: true,
+            texts: vec![TextPrimitive {
+                pose: Some(crate::record::proto::foxglove::Pose {
+                    position: Some(crate::record::proto::foxglove::Vector3 {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 1.0,
+                    }),
+                    orientation: None,
+                }),
+                billboard: true,
+                font_size: 14.0,
+                scale_invariant: true,
+                color: Some(crate::record::proto::foxglove::Color {
+                    r: 1.0,
+                    g: 1.0,
+                    b: 1.0,
+                    a: 1.0,
+                }),
+                text: format!("run {}", input.name),
+            }],
+            ..Default::default()
+        });
+    }
+    sink.write(tf_ch, 0, &tfs)?;
+    sink.write(label_ch, 0, &labels)?;
+    Ok(())
+}
+
+/// The `/diff/…` topics of `d`, one per topic with aligned rows, counted
+/// in `summary`.
+fn write_diff_topics(
+    sink: &mut McapSink,
+    d: &Differences,
+    summary: &mut ReplaySummary,
+    buf: &mut Vec<u8>,
+) -> Result<(), RecordError> {
+    for (topic, t) in &d.topics {
+        if t.rows.is_empty() {
+            continue;
+        }
+        let (schema_name, schema) = diff_schema(topic, &t.fields);
+        let id = sink.add_raw_channel(
+            &diff_topic(topic),
+            &schema_name,
+            SCHEMA_ENCODING,
+            &schema,
+            MESSAGE_ENCODING,
+        )?;
+        for (key, values) in &t.rows {
+            encode_diff_row(values, buf);
+            let ns = time_ns(*key);
+            sink.write_raw(id, ns, buf)?;
+        }
+        summary.diff_topics.insert(diff_topic(topic), t.rows.len());
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -521,7 +521,7 @@ fn vehicle_entities(
     ];
     // Contact c (in traffic order) has the colour of its curve in the plots.
     for (arrow, c) in wheels.arrows.iter_mut().zip(glyph.contacts.clone()) {
-        let w = crate::viewer::palette::wheel(c);
+        let w = crate::palette::wheel(c);
         arrow.color = Some(rgba(
             f64::from(w.0) / 255.0,
             f64::from(w.1) / 255.0,

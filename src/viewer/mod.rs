@@ -6,15 +6,13 @@
 //!   parsed in every build, so a build without the feature can say so.
 //! - [`paths`]: the one rule from an MCAP topic and a flattened field path to
 //!   a Rerun entity path, with its series name and unit.
-//! - [`palette`]: the colours and line styles every view shares (Rerun
-//!   plots and scene, `vbi plot`, `vbi diff --plot`).
 //! - `rerun` (feature `rerun`): the recording stream, the column batcher, the
 //!   3-D scene converter and the default blueprint.
 //!
-//! Not for: the MCAP channels themselves ([`crate::record`]) or drawing the
-//! scene ([`crate::scene`], whose Foxglove messages the Rerun side converts).
+//! Not for: the MCAP channels themselves ([`crate::record`]), drawing the
+//! scene ([`crate::scene`], whose Foxglove messages the Rerun side converts)
+//! or the colours every view shares ([`crate::palette`]).
 
-pub mod palette;
 pub mod paths;
 #[cfg(feature = "rerun")]
 pub mod rerun;

@@ -529,6 +529,58 @@ fn inspect_reads_the_summary_and_agrees_with_a_linear_scan() {
     assert_eq!(scanned.run_summary, info.run_summary);
 }
 
+#[test]
+fn a_file_without_summary_streams_every_message_and_its_attachment() {
+    let dir = scratch("stream_no_summary");
+    let bare = dir.join("no_summary.mcap");
+    write_without_summary(&bare);
+    let rec = vbi::mcap_read::Recording::open(&bare).expect("open");
+    assert_eq!(rec.index(), IndexSource::LinearScan);
+    let topic_of: BTreeMap<u16, String> = rec
+        .channels()
+        .values()
+        .map(|c| (c.id, c.topic.clone()))
+        .collect();
+    // Every message once, in log-time order (the writer's first chunk holds
+    // only schemas and channels).
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let mut last = 0;
+    let mut stream = rec.messages(None).expect("stream");
+    while let Some(m) = stream.next_message().expect("message") {
+        assert!(m.log_time >= last, "{} after {last}", m.log_time);
+        last = m.log_time;
+        *counts.entry(topic_of[&m.channel].clone()).or_default() += 1;
+    }
+    let per_step: u64 = counts.values().sum::<u64>() - 1;
+    assert_eq!(per_step, 6 * STEPS);
+    assert_eq!(counts[&Topic::RunSummary.name()], 1);
+    assert!(counts
+        .iter()
+        .all(|(t, &n)| n == STEPS || *t == Topic::RunSummary.name()));
+    // One channel alone: exactly what was written on it.
+    let midspan = rec
+        .channels()
+        .values()
+        .find(|c| c.topic == Topic::Midspan.name())
+        .expect("midspan channel")
+        .id;
+    let mut stream = rec
+        .messages(Some(std::collections::BTreeSet::from([midspan])))
+        .expect("stream");
+    let mut k = 0;
+    while let Some(m) = stream.next_message().expect("message") {
+        assert_eq!(m.log_time, k * DT_NS);
+        check_message(Topic::Midspan, k, m.data);
+        k += 1;
+    }
+    assert_eq!(k, STEPS);
+    // The attachment, found by the scan, with its bytes.
+    let attached = rec.attachment_data().expect("attachments");
+    assert_eq!(attached.len(), 1);
+    assert_eq!(attached[0].name, "config.toml");
+    assert_eq!(attached[0].data, CONFIG_TOML.as_bytes());
+}
+
 /// The reason of a [`RecordError::Read`], or a panic naming what came instead.
 fn read_reason(result: Result<vbi::record::RecordingInfo, RecordError>) -> String {
     match result {

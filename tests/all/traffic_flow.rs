@@ -585,7 +585,7 @@ fn traffic_recordings_hold_each_vehicle_only_while_active() {
     };
     let a = run("coupled.mcap", "coupled");
     let b = run("uncoupled.mcap", "uncoupled-modal");
-    let rec = vbi::replay::Recording::open(&a).expect("open");
+    let rec = vbi::mcap_read::Recording::open(&a).expect("open");
     let count = |topic: String| {
         rec.channels()
             .values()
@@ -674,7 +674,7 @@ fn traffic_recordings_hold_each_vehicle_only_while_active() {
         &dir,
     );
     assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
-    let out = vbi::replay::Recording::open(&replayed).expect("replayed recording");
+    let out = vbi::mcap_read::Recording::open(&replayed).expect("replayed recording");
     assert!(out
         .channels()
         .values()

@@ -1,11 +1,11 @@
 //! Names, colours and widths of the Rerun series, from
-//! [`crate::viewer::palette`]: the legend says what a curve is in words
+//! [`crate::palette`]: the legend says what a curve is in words
 //! (`dynamic w [m]`, `static w [m]`, `wheel 1 F [N]`), the dynamic deflection
 //! is blue and the static one grey and thinner, wheel j (counted over the
 //! traffic, as the 3-D force arrows are) has one colour in every plot, and in
 //! a replay of several runs each run is one family of shades of its hue.
 
-use crate::viewer::palette::{self, Rgb};
+use crate::palette::{self, Rgb};
 use crate::viewer::paths::series_name;
 use ::rerun::SeriesLines;
 
