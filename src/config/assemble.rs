@@ -11,10 +11,10 @@ use super::load::{ConfigError, LoadedConfig};
 use super::probes::midspan_probe;
 use super::roughness::roughness;
 use super::vehicles::vehicle_run;
-use crate::model::fe_matrices::FullModel;
+use crate::model::bridge::fe_matrices::FullModel;
+use crate::model::bridge::Deck;
 use crate::model::modal::ModalBasis;
 use crate::model::roughness::RoughnessProfile;
-use crate::model::Deck;
 use crate::solver::probe::InfluenceFn;
 use crate::solver::problem::Problem;
 
