@@ -2,12 +2,16 @@
 //!
 //! Code map (data flows top to bottom; a module may import only those above it):
 //!
+//! - [`palette`]: the colours and line styles every view shares (Rerun plots
+//!   and scene, `vbi plot`, `vbi diff --plot`, the Foxglove scene). No I/O.
 //! - [`model`]: the physics — bridge finite elements and their modes, vehicles,
 //!   deck roughness. No I/O.
 //! - [`solver`]: the coupled central-difference stepper (with unilateral tyre
 //!   contact, [`solver::contact`]), the uncoupled Newmark iterations (modal and
 //!   full FE), the static reference. No I/O.
 //! - [`config`]: TOML → validated model (deny unknown keys, `--set` overrides).
+//! - [`mcap_read`]: the one MCAP reader (summary or linear pass, bounded,
+//!   CRC-checked), for `info`, `diff`, `replay`, `plot`, `spectrum`, `recover`.
 //! - [`record`]: protobuf channels and the MCAP sink.
 //! - [`replay`]: reading recordings back and comparing two (`vbi diff`, golden runs).
 //! - [`scene`]: the 3-D view of a snapshot (Foxglove scene messages). No I/O.
@@ -20,7 +24,9 @@
 //! - [`cli`]: clap subcommands, one file each; `main.rs` only dispatches.
 
 pub mod config;
+pub mod mcap_read;
 pub mod model;
+pub mod palette;
 pub mod record;
 pub mod replay;
 pub mod run;

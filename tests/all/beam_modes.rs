@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use faer::{Mat, Side};
 use vbi::model::bridge::beam::{BeamError, BeamModel, BeamSection, Support};
-use vbi::model::bridge::ShapeSample;
+use vbi::model::deck::ShapeSample;
 use vbi::model::modal::{ModalBasis, ModalDamping, RayleighDamping};
 
 /// Example 1's beam (seed paper): L = 1.1938 m, E = 10.48e10 Pa,

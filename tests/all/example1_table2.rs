@@ -12,7 +12,7 @@ use crate::common;
 
 use nalgebra::{DMatrix, DVector};
 use vbi::config::Scenario;
-use vbi::model::bridge::ShapeSample;
+use vbi::model::deck::ShapeSample;
 use vbi::model::vehicle::ContactLaw;
 
 const ALPHAS: [f64; 6] = [0.31, 1.0, 1.5, 2.0, 2.5, 3.0];

@@ -12,7 +12,7 @@ use crate::common;
 
 use nalgebra::DVector;
 use vbi::config::Scenario;
-use vbi::model::bridge::ShapeSample;
+use vbi::model::deck::ShapeSample;
 use vbi::model::vehicle::ContactLaw;
 use vbi::solver::coupled::CoupledStepper;
 use vbi::solver::Stepper;

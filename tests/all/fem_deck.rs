@@ -7,7 +7,7 @@
 use crate::common;
 
 use vbi::model::bridge::fem::{girder_bridge, FrameSection, GirderLayout, ShellSection};
-use vbi::model::bridge::ShapeSample;
+use vbi::model::deck::ShapeSample;
 
 /// Two uneven continuous spans (30 m in 10 elements, 20 m in 10): the
 /// deck's elements are 3 m and 2 m long, so the bucket grid is finer than

@@ -8,7 +8,7 @@ use crate::common;
 
 use std::f64::consts::PI;
 use vbi::model::bridge::fem::{girder_bridge, FemBridge, FrameSection, GirderLayout, ShellSection};
-use vbi::model::bridge::ShapeSample;
+use vbi::model::deck::ShapeSample;
 
 const CONFIG: &str = "two-girder.toml";
 

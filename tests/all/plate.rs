@@ -17,7 +17,7 @@ use vbi::model::bridge::plate::element::{ELEMENT_DOFS, NODE_CORNERS, NODE_DOFS};
 use vbi::model::bridge::plate::{
     BfsElement, EdgeSupport, PlateEdges, PlateError, PlateModel, PlateSection,
 };
-use vbi::model::bridge::ShapeSample;
+use vbi::model::deck::ShapeSample;
 
 /// Example 2's plate (seed Figure 12) with the corrected density 350 kg/m³.
 const L: f64 = 80.0;

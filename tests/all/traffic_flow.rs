@@ -399,7 +399,7 @@ fn bad_traffic_input_names_the_key() {
 /// The `/traffic/vehicles` message and the `traffic` metadata of a recording.
 fn traffic_of(path: &std::path::Path) -> (vbi::record::proto::TrafficVehicles, String) {
     use prost::Message;
-    let rec = vbi::replay::Recording::open(path).expect("open");
+    let rec = vbi::mcap_read::Recording::open(path).expect("open");
     let ch = rec
         .channels()
         .values()
@@ -446,7 +446,7 @@ fn vbi_run_records_the_shipped_two_lane_traffic() {
     // The record's maximum is the largest of the per-vehicle maxima.
     let summary = {
         use prost::Message;
-        let rec = vbi::replay::Recording::open(&a).expect("open");
+        let rec = vbi::mcap_read::Recording::open(&a).expect("open");
         let ch = rec
             .channels()
             .values()
@@ -585,7 +585,7 @@ fn traffic_recordings_hold_each_vehicle_only_while_active() {
     };
     let a = run("coupled.mcap", "coupled");
     let b = run("uncoupled.mcap", "uncoupled-modal");
-    let rec = vbi::replay::Recording::open(&a).expect("open");
+    let rec = vbi::mcap_read::Recording::open(&a).expect("open");
     let count = |topic: String| {
         rec.channels()
             .values()
@@ -674,7 +674,7 @@ fn traffic_recordings_hold_each_vehicle_only_while_active() {
         &dir,
     );
     assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
-    let out = vbi::replay::Recording::open(&replayed).expect("replayed recording");
+    let out = vbi::mcap_read::Recording::open(&replayed).expect("replayed recording");
     assert!(out
         .channels()
         .values()
