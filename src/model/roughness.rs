@@ -656,6 +656,22 @@ pub fn track_seed(seed: u64, k: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// A thread's FFT planner (it caches its plans) and buffers: parameter
+/// studies synthesise a road per run, mostly of one length.
+struct FftScratch {
+    planner: FftPlannerScalar<f64>,
+    buf: Vec<Complex<f64>>,
+    work: Vec<Complex<f64>>,
+}
+
+thread_local! {
+    static FFT_SCRATCH: std::cell::RefCell<FftScratch> = std::cell::RefCell::new(FftScratch {
+        planner: FftPlannerScalar::new(),
+        buf: Vec::new(),
+        work: Vec::new(),
+    });
+}
+
 /// r and r' at one grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RoughnessSample {
@@ -802,33 +818,40 @@ impl RoughnessProfile {
         let len = needed.next_power_of_two();
         let dx = period / len as f64;
 
-        let mut buf = vec![Complex::new(0.0, 0.0); len];
-        // The scalar planner, not the runtime-dispatched SIMD one: the same
-        // machine-independent code path (and rounding) on every CPU.
-        let fft = FftPlannerScalar::<f64>::new().plan_fft_inverse(len);
-        let phasors = |buf: &mut [Complex<f64>], derivative: bool| {
-            buf.fill(Complex::new(0.0, 0.0));
-            for (i, h) in series.harmonics.iter().enumerate() {
-                let theta = 2.0 * PI * (h.n * series.x_start).rem_euclid(1.0) - h.phase;
-                let c = Complex::from_polar(h.amplitude, theta);
-                buf[series.k_first + i] = if derivative {
-                    c * Complex::new(0.0, 2.0 * PI * h.n)
-                } else {
-                    c
-                };
-            }
-        };
         let mut samples = vec![RoughnessSample::default(); len];
-        phasors(&mut buf, false);
-        fft.process(&mut buf);
-        for (s, z) in samples.iter_mut().zip(&buf) {
-            s.r = z.re;
-        }
-        phasors(&mut buf, true);
-        fft.process(&mut buf);
-        for (s, z) in samples.iter_mut().zip(&buf) {
-            s.dr_dx = z.re;
-        }
+        FFT_SCRATCH.with(|cell| {
+            let mut scratch = cell.borrow_mut();
+            let FftScratch { planner, buf, work } = &mut *scratch;
+            // The scalar planner, not the runtime-dispatched SIMD one: the
+            // same machine-independent code path (and rounding) on every CPU.
+            // It keeps its plans, so a thread plans each length once.
+            let fft = planner.plan_fft_inverse(len);
+            buf.resize(len, Complex::new(0.0, 0.0));
+            work.resize(fft.get_inplace_scratch_len(), Complex::new(0.0, 0.0));
+            let phasors = |buf: &mut [Complex<f64>], derivative: bool| {
+                buf.fill(Complex::new(0.0, 0.0));
+                for (i, h) in series.harmonics.iter().enumerate() {
+                    let theta = 2.0 * PI * (h.n * series.x_start).rem_euclid(1.0) - h.phase;
+                    let c = Complex::from_polar(h.amplitude, theta);
+                    buf[series.k_first + i] = if derivative {
+                        c * Complex::new(0.0, 2.0 * PI * h.n)
+                    } else {
+                        c
+                    };
+                }
+            };
+            let buf = &mut buf[..len];
+            phasors(buf, false);
+            fft.process_with_scratch(buf, work);
+            for (s, z) in samples.iter_mut().zip(buf.iter()) {
+                s.r = z.re;
+            }
+            phasors(buf, true);
+            fft.process_with_scratch(buf, work);
+            for (s, z) in samples.iter_mut().zip(buf.iter()) {
+                s.dr_dx = z.re;
+            }
+        });
 
         let mut profile = Self {
             right: None,

@@ -10,12 +10,9 @@
 //! factorised, and the scheme stays second order with damping.
 //!
 //! Cost per step, O(nt·r + m²·r + Σ ndv²) with nothing assembled:
-//! - ψ and ∂ψ/∂x of a contact come from its element's [`LineSegment`]: on
-//!   entering an element the segment's cubics are contracted with Φ once into
-//!   seven r-vectors (ψ's coefficients of ξ⁰…ξ³ and ∂ψ/∂x's of ξ⁰…ξ²), so a
-//!   step costs two Horner evaluations per mode instead of a sum over the
-//!   element's dofs (16 for a plate). Decks without segments are sampled by
-//!   [`crate::model::bridge::Deck::shape_at_into`] on every step.
+//! - ψ and ∂ψ/∂x of a contact come from its element's segment cubics,
+//!   contracted with Φ once per element entered
+//!   ([`crate::solver::contact_shape`]): two Horner evaluations per mode.
 //! - The predictor u = B⁻¹ rhs uses per mode u = α y + β y₋ + L Σ f ψ (α, β,
 //!   L = 1/(1/Δt² + ξω/Δt) constant) and per vehicle
 //!   u = B_v⁻¹g + B_v⁻¹(2M/Δt² − K) z + B_v⁻¹(C/2Δt − M/Δt²) z₋ − Σ f B_v⁻¹ℓ, all
@@ -28,8 +25,8 @@
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
-use crate::model::bridge::{LineSegment, ShapeSample};
 use crate::solver::contact::ContactState;
+use crate::solver::contact_shape::ContactShapes;
 use crate::solver::dense::{dot, dot4, dot4x3, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
@@ -52,26 +49,6 @@ struct VehicleBlock {
     /// Its contacts' range in the flat contact list.
     contacts: std::ops::Range<usize>,
 }
-
-/// Which element's segment a contact's cached ψ polynomials hold.
-#[derive(Clone, Copy, Debug)]
-struct SegmentCache {
-    /// x-range [m] the coefficients hold for; empty (lo > hi) when none.
-    lo: f64,
-    hi: f64,
-    inv_h: f64,
-}
-
-impl SegmentCache {
-    const NONE: Self = Self {
-        lo: f64::INFINITY,
-        hi: f64::NEG_INFINITY,
-        inv_h: 0.0,
-    };
-}
-
-/// r-vectors per contact in the segment cache: c0…c3 of ψ, e0…e2 of ∂ψ/∂x.
-const SEGMENT_VECTORS: usize = 7;
 
 /// Central-difference stepper of the coupled supersystem. Built once (all
 /// buffers allocated in [`CoupledStepper::new`]); [`CoupledStepper::step`]
@@ -109,15 +86,8 @@ pub struct CoupledStepper<'a> {
     d_next: Vec<f64>,
     /// Σ f ψ over the contacts (r).
     rhs: Vec<f64>,
-    /// Per contact: ψ and ∂ψ/∂x, row-major nt×r.
-    psi: Vec<f64>,
-    dpsi: Vec<f64>,
-    /// Per contact: the polynomial coefficients of its current segment.
-    segments: Vec<SegmentCache>,
-    segment_coef: Vec<f64>,
-    /// Whether the deck provides segments (else ψ is sampled every step).
-    use_segments: bool,
-    segment: LineSegment,
+    /// Per contact: ψ and ∂ψ/∂x.
+    shapes: ContactShapes,
     /// Per contact: r, ṙ = v r'(x).
     road: Vec<f64>,
     road_rate: Vec<f64>,
@@ -126,7 +96,6 @@ pub struct CoupledStepper<'a> {
     w: Vec<f64>,
     conv: Vec<f64>,
     u: Vec<f64>,
-    shape: ShapeSample,
     /// Woodbury buffers: L∘ψ of the damped contacts (m×r), S (m×m), λ (m).
     lpsi: Vec<f64>,
     s: Vec<f64>,
@@ -254,19 +223,13 @@ impl<'a> CoupledStepper<'a> {
             d_curr: vec![0.0; n],
             d_next: vec![0.0; n],
             rhs: vec![0.0; r],
-            psi: vec![0.0; nt * r],
-            dpsi: vec![0.0; nt * r],
-            segments: vec![SegmentCache::NONE; nt],
-            segment_coef: vec![0.0; nt * SEGMENT_VECTORS * r],
-            use_segments: true,
-            segment: LineSegment::EMPTY,
+            shapes: ContactShapes::new(r, nt),
             road: vec![0.0; nt],
             road_rate: vec![0.0; nt],
             coef: vec![0.0; nt],
             w: vec![0.0; nt],
             conv: vec![0.0; nt],
             u: vec![0.0; nt],
-            shape: ShapeSample::EMPTY,
             lpsi: vec![0.0; m * r],
             s: vec![0.0; m * m],
             lambda: vec![0.0; m],
@@ -313,11 +276,11 @@ impl<'a> CoupledStepper<'a> {
             );
         }
         for (ci, c) in self.contacts.iter().enumerate() {
-            let psi = &self.psi[ci * r..(ci + 1) * r];
+            let psi = self.shapes.psi(ci);
             let f = if c.is_tyre {
                 let s = self.g_dot(ci, &self.d_curr);
                 let conv = self.vehicles[c.vehicle].velocity
-                    * dot(&self.dpsi[ci * r..(ci + 1) * r], &self.d_curr[..r]);
+                    * dot(self.shapes.dpsi(ci), &self.d_curr[..r]);
                 c.kt * (s + self.road[ci]) + c.ct * (conv + self.road_rate[ci])
             } else {
                 c.load
@@ -348,7 +311,7 @@ impl<'a> CoupledStepper<'a> {
     fn g_dot(&self, ci: usize, v: &[f64]) -> f64 {
         let c = &self.contacts[ci];
         let r = self.r;
-        let mut s = dot(&self.psi[ci * r..(ci + 1) * r], &v[..r]);
+        let mut s = dot(self.shapes.psi(ci), &v[..r]);
         if c.is_tyre {
             let o = r + c.dof_offset;
             s -= dot(&c.ell, &v[o..o + c.ndv]);
@@ -357,6 +320,7 @@ impl<'a> CoupledStepper<'a> {
     }
 
     /// Contact positions, ψ, ∂ψ/∂x and roughness at time t.
+    #[inline(always)]
     fn update_contacts(&mut self, t: f64) {
         let problem = self.problem;
         for ci in 0..self.contacts.len() {
@@ -364,7 +328,7 @@ impl<'a> CoupledStepper<'a> {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = self.contact_y[ci];
-            let on = self.contact_shape(ci, x, y);
+            let on = self.shapes.update(problem, ci, x, y);
             let (rough, slope) = problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
@@ -373,88 +337,6 @@ impl<'a> CoupledStepper<'a> {
             self.snapshot.on_bridge[ci] = on;
             self.snapshot.roughness[ci] = rough;
         }
-    }
-
-    /// ψ and ∂ψ/∂x of contact `ci` at (x, y) into its rows of `psi`, `dpsi`,
-    /// from its cached segment (refreshed on entering another element);
-    /// whether the point is on the deck.
-    fn contact_shape(&mut self, ci: usize, x: f64, y: f64) -> bool {
-        let r = self.r;
-        let problem = self.problem;
-        let cache = self.segments[ci];
-        if !(x >= cache.lo && x <= cache.hi) {
-            let hit = if self.use_segments {
-                problem.deck.line_segment_into(x, y, &mut self.segment)
-            } else {
-                None
-            };
-            match hit {
-                Some(true) => self.load_segment(ci),
-                Some(false) => {
-                    self.segments[ci] = SegmentCache::NONE;
-                    self.psi[ci * r..(ci + 1) * r].fill(0.0);
-                    self.dpsi[ci * r..(ci + 1) * r].fill(0.0);
-                    return false;
-                }
-                None => {
-                    self.use_segments = false;
-                    let on = problem.deck.shape_at_into(x, y, &mut self.shape);
-                    problem.modal.contact_vector_into(
-                        &self.shape,
-                        &mut self.psi[ci * r..(ci + 1) * r],
-                        &mut self.dpsi[ci * r..(ci + 1) * r],
-                    );
-                    return on;
-                }
-            }
-        }
-        let cache = self.segments[ci];
-        let xi = (x - cache.lo) * cache.inv_h;
-        let blk = &self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
-        let (c, e) = blk.split_at(4 * r);
-        let (c0, c) = c.split_at(r);
-        let (c1, c) = c.split_at(r);
-        let (c2, c3) = c.split_at(r);
-        let (e0, e) = e.split_at(r);
-        let (e1, e2) = e.split_at(r);
-        let psi = &mut self.psi[ci * r..(ci + 1) * r];
-        for j in 0..r {
-            psi[j] = c0[j] + xi * (c1[j] + xi * (c2[j] + xi * c3[j]));
-        }
-        let dpsi = &mut self.dpsi[ci * r..(ci + 1) * r];
-        for j in 0..r {
-            dpsi[j] = e0[j] + xi * (e1[j] + xi * e2[j]);
-        }
-        true
-    }
-
-    /// Contracts `self.segment` with Φ into contact `ci`'s coefficient block:
-    /// c_p = Σ_k coef_k,p Φ[dof_k], e_p = (p + 1) c_(p+1) / h.
-    fn load_segment(&mut self, ci: usize) {
-        let r = self.r;
-        let seg = &self.segment;
-        let blk = &mut self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
-        blk.fill(0.0);
-        for k in 0..seg.len {
-            let row = self.problem.modal.phi_row(seg.dof[k]);
-            for (p, &cp) in seg.coef[k].iter().enumerate() {
-                for (b, &phi) in blk[p * r..(p + 1) * r].iter_mut().zip(row) {
-                    *b += cp * phi;
-                }
-            }
-        }
-        let inv_h = 1.0 / seg.h;
-        for p in 0..3 {
-            let scale = (p + 1) as f64 * inv_h;
-            for j in 0..r {
-                blk[(4 + p) * r + j] = scale * blk[(p + 1) * r + j];
-            }
-        }
-        self.segments[ci] = SegmentCache {
-            lo: seg.x0,
-            hi: seg.x0 + seg.h,
-            inv_h,
-        };
     }
 
     /// Lifts vehicle `vehicle` by `height` [m] (every translational dof,
@@ -491,6 +373,26 @@ impl<'a> CoupledStepper<'a> {
     /// Advances δ from tₙ to tₙ₊₁ and fills [`Self::snapshot`] with the complete
     /// state at tₙ (whose central-difference velocity needs δₙ₊₁). Allocates nothing.
     pub fn step(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::solver::simd::has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { self.step_avx2() };
+            return;
+        }
+        self.step_body();
+    }
+
+    /// [`Self::step_body`] compiled for AVX2 (same results, wider lanes:
+    /// [`crate::solver::simd`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self) {
+        self.step_body();
+    }
+
+    /// [`Self::step`]'s body, inlined into each instruction-set variant.
+    #[inline(always)]
+    fn step_body(&mut self) {
         let (r, dt) = (self.r, self.dt);
         let t = self.step as f64 * dt;
         self.update_contacts(t);
@@ -503,10 +405,7 @@ impl<'a> CoupledStepper<'a> {
         for ci in 0..self.contacts.len() {
             let c = &self.contacts[ci];
             self.coef[ci] = if c.is_tyre {
-                let (psi, dpsi) = (
-                    &self.psi[ci * r..(ci + 1) * r],
-                    &self.dpsi[ci * r..(ci + 1) * r],
-                );
+                let (psi, dpsi) = (self.shapes.psi(ci), self.shapes.dpsi(ci));
                 let (w, w_prev, dw) = dot4x3(psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
                 let o = c.dof_offset;
@@ -538,13 +437,14 @@ impl<'a> CoupledStepper<'a> {
 
     /// δₙ₊₁ from the step's force coefficients: the predictor u = B⁻¹ rhs,
     /// then the Woodbury correction of the damped contacts in the update.
+    #[inline(always)]
     fn solve_next(&mut self) {
         let r = self.r;
         // Predictor u = B⁻¹ rhs with B the block-diagonal part.
         self.rhs.fill(0.0);
         for ci in 0..self.contacts.len() {
             let f = self.coef[ci];
-            for (acc, p) in self.rhs.iter_mut().zip(&self.psi[ci * r..(ci + 1) * r]) {
+            for (acc, p) in self.rhs.iter_mut().zip(self.shapes.psi(ci)) {
                 *acc += f * p;
             }
         }
@@ -582,6 +482,7 @@ impl<'a> CoupledStepper<'a> {
     /// trial state is tensile separates, and the step is solved again
     /// without it. Contacts only leave the set within a step, so this ends
     /// after at most nt + 1 solves.
+    #[inline(always)]
     fn unilateral_step(&mut self, t: f64) {
         for ci in 0..self.contacts.len() {
             if self.contacts[ci].is_tyre {
@@ -604,6 +505,7 @@ impl<'a> CoupledStepper<'a> {
 
     /// Zeroes the force coefficients of the separated contacts and keeps
     /// only the active damped ones in the Woodbury update.
+    #[inline(always)]
     fn drop_inactive(&mut self) {
         for ci in 0..self.contacts.len() {
             if !self.contact.is_active(ci) {
@@ -620,6 +522,7 @@ impl<'a> CoupledStepper<'a> {
 
     /// δ₊ = u − W (D⁻¹ + Gᵀ W)⁻¹ Gᵀ u with W = B⁻¹ G = (L∘ψ, −B_v⁻¹ℓ),
     /// D = diag(c_t/2Δt): the exact solve of the rank-m tyre-damping update.
+    #[inline(always)]
     fn woodbury_correction(&mut self) {
         let r = self.r;
         // S is formed on the contacts in the update (`woodbury`, all damped
@@ -627,7 +530,7 @@ impl<'a> CoupledStepper<'a> {
         let (m, m_all) = (self.woodbury.len(), self.damped.len());
         for (a, &pa) in self.woodbury.iter().enumerate() {
             let ca = self.damped[pa];
-            let psi = &self.psi[ca * r..(ca + 1) * r];
+            let psi = self.shapes.psi(ca);
             for ((lp, &l), &p) in self.lpsi[a * r..(a + 1) * r]
                 .iter_mut()
                 .zip(&self.lhs_inv_modal)
@@ -638,7 +541,7 @@ impl<'a> CoupledStepper<'a> {
         }
         for (a, &pa) in self.woodbury.iter().enumerate() {
             let ca = self.damped[pa];
-            let psi = &self.psi[ca * r..(ca + 1) * r];
+            let psi = self.shapes.psi(ca);
             for b in 0..=a {
                 let pb = self.woodbury[b];
                 self.s[a * m + b] =
@@ -674,6 +577,7 @@ impl<'a> CoupledStepper<'a> {
     }
 
     /// Complete state at tₙ from δₙ₋₁, δₙ, δₙ₊₁.
+    #[inline(always)]
     fn fill_snapshot(&mut self, t: f64) {
         let (r, dt) = (self.r, self.dt);
         let (inv_2dt, inv_dt2) = (0.5 / dt, 1.0 / (dt * dt));
@@ -685,17 +589,25 @@ impl<'a> CoupledStepper<'a> {
         let (yn, zn) = self.d_next.split_at(r);
         snap.q.copy_from_slice(y);
         snap.z.copy_from_slice(z);
-        for j in 0..r {
-            snap.q_dot[j] = (yn[j] - yp[j]) * inv_2dt;
-            snap.q_ddot[j] = (yn[j] - 2.0 * y[j] + yp[j]) * inv_dt2;
-        }
-        for k in 0..z.len() {
-            snap.z_dot[k] = (zn[k] - zp[k]) * inv_2dt;
-            snap.z_ddot[k] = (zn[k] - 2.0 * z[k] + zp[k]) * inv_dt2;
-        }
+        central_differences(
+            y,
+            yp,
+            yn,
+            (inv_2dt, inv_dt2),
+            &mut snap.q_dot,
+            &mut snap.q_ddot,
+        );
+        central_differences(
+            z,
+            zp,
+            zn,
+            (inv_2dt, inv_dt2),
+            &mut snap.z_dot,
+            &mut snap.z_ddot,
+        );
         for (ci, c) in self.contacts.iter().enumerate() {
             snap.contact_force[ci] = if c.is_tyre {
-                let psi = &self.psi[ci * r..(ci + 1) * r];
+                let psi = self.shapes.psi(ci);
                 let w = self.w[ci];
                 snap.deck_displacement[ci] = w;
                 snap.gap[ci] = (self.u[ci] - w - self.road[ci]).max(0.0);
@@ -705,7 +617,7 @@ impl<'a> CoupledStepper<'a> {
                 c.kt * (w + self.road[ci] - self.u[ci])
                     + c.ct * (w_dot + self.road_rate[ci] - u_dot)
             } else {
-                snap.deck_displacement[ci] = dot4(&self.psi[ci * r..(ci + 1) * r], y);
+                snap.deck_displacement[ci] = dot4(self.shapes.psi(ci), y);
                 c.load
             };
         }
@@ -717,10 +629,34 @@ impl<'a> CoupledStepper<'a> {
     }
 }
 
+/// Velocity (x₊ − x₋)/2Δt and acceleration (x₊ − 2x + x₋)/Δt² of every entry,
+/// `scale` = (1/2Δt, 1/Δt²); zipped so that the loop has no bounds checks.
+#[inline]
+fn central_differences(
+    x: &[f64],
+    prev: &[f64],
+    next: &[f64],
+    (inv_2dt, inv_dt2): (f64, f64),
+    vel: &mut [f64],
+    acc: &mut [f64],
+) {
+    for ((((v, a), &x), &p), &n) in vel
+        .iter_mut()
+        .zip(acc.iter_mut())
+        .zip(x)
+        .zip(prev)
+        .zip(next)
+    {
+        *v = (n - p) * inv_2dt;
+        *a = (n - 2.0 * x + p) * inv_dt2;
+    }
+}
+
 /// Cholesky S = L Lᵀ of the lower triangle of a row-major m×m `s`, in place,
 /// keeping 1/L_jj in `inv_diag`: one square root and one division per pivot,
 /// none in the solve (the divisions of a chained solve were a tenth of a
 /// damped step). False if S is not positive definite.
+#[inline(always)]
 fn factor_small(s: &mut [f64], inv_diag: &mut [f64], m: usize) -> bool {
     for j in 0..m {
         let mut d = s[j * m + j];
@@ -744,6 +680,7 @@ fn factor_small(s: &mut [f64], inv_diag: &mut [f64], m: usize) -> bool {
 }
 
 /// b ← (L Lᵀ)⁻¹ b with the factor of [`factor_small`].
+#[inline(always)]
 fn solve_small(l: &[f64], inv_diag: &[f64], b: &mut [f64], m: usize) {
     for i in 0..m {
         let mut v = b[i];

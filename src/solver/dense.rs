@@ -5,6 +5,7 @@
 use nalgebra::DMatrix;
 
 /// aᵀb, summed left to right.
+#[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
@@ -13,7 +14,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// the end: equal to [`dot`] to rounding, and several times faster for the
 /// r-long modal vectors of the steppers, whose sequential sum waits on each
 /// addition in turn while four lanes overlap (and pack into SIMD registers).
-#[inline]
+#[inline(always)]
 pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -32,7 +33,7 @@ pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// (aᵀx, aᵀy, bᵀx) in one pass over a, b, x, y, each summed as [`dot4`].
-#[inline]
+#[inline(always)]
 pub(crate) fn dot4x3(a: &[f64], b: &[f64], x: &[f64], y: &[f64]) -> (f64, f64, f64) {
     let n = a.len().min(b.len()).min(x.len()).min(y.len());
     let (a, b, x, y) = (&a[..n], &b[..n], &x[..n], &y[..n]);
@@ -55,6 +56,7 @@ pub(crate) fn dot4x3(a: &[f64], b: &[f64], x: &[f64], y: &[f64]) -> (f64, f64, f
 }
 
 /// y += scale · A x for a row-major n×n block A.
+#[inline]
 pub(crate) fn mat_vec_add(a: &[f64], x: &[f64], y: &mut [f64], scale: f64) {
     let n = x.len();
     for (i, yi) in y.iter_mut().enumerate() {

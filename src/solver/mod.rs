@@ -3,11 +3,13 @@
 
 pub mod active;
 pub mod contact;
+mod contact_shape;
 pub mod coupled;
 mod dense;
 pub mod implicit;
 pub mod probe;
 pub mod problem;
+mod simd;
 pub mod stability;
 pub mod uncoupled;
 

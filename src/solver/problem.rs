@@ -21,6 +21,7 @@ pub struct VehicleRun {
 
 impl VehicleRun {
     /// Direction of travel, ±1.
+    #[inline]
     pub fn direction(&self) -> f64 {
         if self.velocity < 0.0 {
             -1.0
@@ -30,6 +31,7 @@ impl VehicleRun {
     }
 
     /// Position x [m] of contact `i` at time t [s].
+    #[inline]
     pub fn contact_x(&self, i: usize, t: f64) -> f64 {
         self.start + self.velocity * t + self.direction() * self.vehicle.contacts[i].offset
     }

@@ -71,9 +71,9 @@
 
 pub mod time_step;
 
-use crate::model::bridge::ShapeSample;
 use crate::solver::contact::{active_set_solve_limit, ContactState};
-use crate::solver::dense::{dot, mat_vec_add, row_major};
+use crate::solver::contact_shape::ContactShapes;
+use crate::solver::dense::{dot, dot4, dot4x3, mat_vec_add, row_major};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
 
@@ -181,13 +181,11 @@ pub struct ImplicitStepper<'a> {
     /// Per contact: force fᵢ \[N\] and deck displacement wᵢ \[m\] at the current state.
     force: Vec<f64>,
     deck_w: Vec<f64>,
-    /// Per contact: ψ and ∂ψ/∂x, row-major nt×r.
-    psi: Vec<f64>,
-    dpsi: Vec<f64>,
+    /// Per contact: ψ and ∂ψ/∂x.
+    shapes: ContactShapes,
     /// Per contact: r, ṙ = v r'(x).
     road: Vec<f64>,
     road_rate: Vec<f64>,
-    shape: ShapeSample,
     /// Woodbury buffers: B_r⁻¹ψ_b (m×r), ψ̂ₐ = ψₐ + σₐ∂ψₐ/∂x (m×r), S (m×m),
     /// pivots, λ (m).
     wr: Vec<f64>,
@@ -344,11 +342,9 @@ impl<'a> ImplicitStepper<'a> {
             rhs: vec![0.0; n],
             force: vec![0.0; nt],
             deck_w: vec![0.0; nt],
-            psi: vec![0.0; nt * r],
-            dpsi: vec![0.0; nt * r],
+            shapes: ContactShapes::new(r, nt),
             road: vec![0.0; nt],
             road_rate: vec![0.0; nt],
-            shape: ShapeSample::EMPTY,
             wr: vec![0.0; m * r],
             psi_hat: vec![0.0; m * r],
             s: vec![0.0; m * m],
@@ -460,21 +456,15 @@ impl<'a> ImplicitStepper<'a> {
     }
 
     /// Contact positions, ψ, ∂ψ/∂x and roughness at time t.
+    #[inline(always)]
     fn update_contacts(&mut self, t: f64) {
-        let r = self.r;
+        let problem = self.problem;
         for (ci, c) in self.contacts.iter().enumerate() {
-            let run = &self.problem.traffic[c.vehicle];
+            let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
-            let on = self.problem.deck.shape_at_into(x, y, &mut self.shape);
-            let (psi, dpsi) = (
-                &mut self.psi[ci * r..(ci + 1) * r],
-                &mut self.dpsi[ci * r..(ci + 1) * r],
-            );
-            self.problem
-                .modal
-                .contact_vector_into(&self.shape, psi, dpsi);
-            let (rough, slope) = self.problem.roughness.eval_at(x, y - run.lane);
+            let on = self.shapes.update(problem, ci, x, y);
+            let (rough, slope) = problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
             self.snapshot.contact_x[ci] = x;
@@ -486,17 +476,13 @@ impl<'a> ImplicitStepper<'a> {
 
     /// The contact forces fᵢ and deck displacements wᵢ = ψᵢᵀy at (d, v) and
     /// the contact data held (one fused pass over ψ, ∂ψ/∂x per contact).
+    #[inline(always)]
     fn forces_into(&self, d: &[f64], v: &[f64], force: &mut [f64], deck_w: &mut [f64]) {
         let r = self.r;
         for (ci, c) in self.contacts.iter().enumerate() {
-            let psi = &self.psi[ci * r..(ci + 1) * r];
-            let dpsi = &self.dpsi[ci * r..(ci + 1) * r];
-            let (mut w, mut w_dot, mut slope) = (0.0, 0.0, 0.0);
-            for ((p, q), (dj, vj)) in psi.iter().zip(dpsi).zip(d[..r].iter().zip(&v[..r])) {
-                w += p * dj;
-                w_dot += p * vj;
-                slope += q * dj;
-            }
+            let psi = self.shapes.psi(ci);
+            let dpsi = self.shapes.dpsi(ci);
+            let (w, w_dot, slope) = dot4x3(psi, dpsi, &d[..r], &v[..r]);
             deck_w[ci] = w;
             force[ci] = if !self.contact.is_active(ci) {
                 0.0
@@ -513,6 +499,7 @@ impl<'a> ImplicitStepper<'a> {
     }
 
     /// out = N(t, d, v) at the contact data held, and the contact forces fᵢ.
+    #[inline(always)]
     fn residual_into(
         &self,
         d: &[f64],
@@ -522,8 +509,12 @@ impl<'a> ImplicitStepper<'a> {
         deck_w: &mut [f64],
     ) {
         let r = self.r;
-        for j in 0..r {
-            out[j] = self.two_xi_omega[j] * v[j] + self.omega2[j] * d[j];
+        for ((o, (c, w2)), (vj, dj)) in out[..r]
+            .iter_mut()
+            .zip(self.two_xi_omega.iter().zip(&self.omega2))
+            .zip(v[..r].iter().zip(&d[..r]))
+        {
+            *o = c * vj + w2 * dj;
         }
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
@@ -536,10 +527,10 @@ impl<'a> ImplicitStepper<'a> {
         }
         self.forces_into(d, v, force, deck_w);
         for (ci, c) in self.contacts.iter().enumerate() {
-            let psi = &self.psi[ci * r..(ci + 1) * r];
+            let psi = self.shapes.psi(ci);
             let f = force[ci];
-            for j in 0..r {
-                out[j] += f * psi[j];
+            for (o, p) in out[..r].iter_mut().zip(psi) {
+                *o += f * p;
             }
             if c.is_tyre {
                 let o = r + c.dof_offset;
@@ -585,6 +576,25 @@ impl<'a> ImplicitStepper<'a> {
     /// gap closed ([`ContactState::settle`]); solve the step again from the
     /// same predictor until nothing changes.
     pub fn try_step(&mut self) -> Result<(), SolverError> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::solver::simd::has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.try_step_avx2() };
+        }
+        self.try_step_body()
+    }
+
+    /// [`Self::try_step_body`] compiled for AVX2 (same results, wider lanes:
+    /// [`crate::solver::simd`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn try_step_avx2(&mut self) -> Result<(), SolverError> {
+        self.try_step_body()
+    }
+
+    /// [`Self::try_step`]'s body, inlined into each instruction-set variant.
+    #[inline(always)]
+    fn try_step_body(&mut self) -> Result<(), SolverError> {
         if !self.started {
             self.started = true;
             return Ok(());
@@ -616,9 +626,13 @@ impl<'a> ImplicitStepper<'a> {
         }
         // Predictors d*, v* in place.
         let (cd, cv) = ((0.5 - beta) * h * h, (1.0 - gamma) * h);
-        for i in 0..n {
-            self.d[i] += h * self.v[i] + cd * self.a[i];
-            self.v[i] += cv * self.a[i];
+        for ((d, v), a) in self.d[..n]
+            .iter_mut()
+            .zip(&mut self.v[..n])
+            .zip(&self.a[..n])
+        {
+            *d += h * *v + cd * a;
+            *v += cv * a;
         }
         self.update_contacts(t1);
         let unilateral = self.contact.any_unilateral();
@@ -674,6 +688,7 @@ impl<'a> ImplicitStepper<'a> {
     /// The step's solve from the predictor held in `d`, `v` and the
     /// right-hand side so far in `rhs`, with the active contacts: leaves
     /// aₙ₊₁, dₙ₊₁, vₙ₊₁, the forces fₙ₊₁, wₙ₊₁ and Nₙ₊₁ (α_f ≠ 0) behind.
+    #[inline(always)]
     fn solve_from_predictor(&mut self) {
         let (r, n, h) = (self.r, self.n, self.dt);
         let AlphaParameters {
@@ -695,18 +710,22 @@ impl<'a> ImplicitStepper<'a> {
         let mut deck_w = std::mem::take(&mut self.deck_w);
         self.residual_into(&self.d, &self.v, &mut res, &mut force, &mut deck_w);
         let cf = 1.0 - alpha_f;
-        for i in 0..n {
-            self.rhs[i] -= cf * res[i];
+        for (x, r) in self.rhs[..n].iter_mut().zip(&res[..n]) {
+            *x -= cf * r;
         }
         self.solve_in_place();
 
         // aₙ₊₁ = rhs; correct d, v.
         let (bd, gv) = (beta * h * h, gamma * h);
-        for i in 0..n {
-            let a = self.rhs[i];
-            self.a[i] = a;
-            self.d[i] += bd * a;
-            self.v[i] += gv * a;
+        for (((a, d), v), &x) in self.a[..n]
+            .iter_mut()
+            .zip(&mut self.d[..n])
+            .zip(&mut self.v[..n])
+            .zip(&self.rhs[..n])
+        {
+            *a = x;
+            *d += bd * x;
+            *v += gv * x;
         }
         if alpha_f != 0.0 {
             // Nₙ₊₁ for the next step's weighting, with fₙ₊₁ and wₙ₊₁.
@@ -718,7 +737,7 @@ impl<'a> ImplicitStepper<'a> {
                 force[self.tyres[pa]] += self.lambda[a];
             }
             for ci in 0..self.contacts.len() {
-                deck_w[ci] = dot(&self.psi[ci * r..(ci + 1) * r], &self.d[..r]);
+                deck_w[ci] = dot4(self.shapes.psi(ci), &self.d[..r]);
             }
         }
         self.n_prev = res;
@@ -728,10 +747,11 @@ impl<'a> ImplicitStepper<'a> {
 
     /// rhs ← A⁻¹ rhs by Woodbury (module docs): u = B⁻¹ rhs, then
     /// u − W S⁻¹ Uᵀ u.
+    #[inline(always)]
     fn solve_in_place(&mut self) {
         let r = self.r;
-        for j in 0..r {
-            self.rhs[j] *= self.b_inv_modal[j];
+        for (x, b) in self.rhs[..r].iter_mut().zip(&self.b_inv_modal) {
+            *x *= b;
         }
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
@@ -750,10 +770,10 @@ impl<'a> ImplicitStepper<'a> {
         }
         for (b, &pb) in self.woodbury.iter().enumerate() {
             let cb = self.tyres[pb];
-            let psi = &self.psi[cb * r..(cb + 1) * r];
+            let psi = self.shapes.psi(cb);
             let w = &mut self.wr[b * r..(b + 1) * r];
-            for j in 0..r {
-                w[j] = self.b_inv_modal[j] * psi[j];
+            for ((w, bi), p) in w.iter_mut().zip(&self.b_inv_modal).zip(psi) {
+                *w = bi * p;
             }
         }
         // uₐ = pₐ ĝₐ with ĝₐ = (ψₐ + σₐ ∂ψₐ/∂x, −ℓₐ), σₐ = sₐ/pₐ: one pass
@@ -763,8 +783,8 @@ impl<'a> ImplicitStepper<'a> {
             let p = self.p[pa];
             let sa = self.s_per_speed[pa] * self.vehicles[self.contacts[ca].vehicle].velocity;
             let sigma = if p != 0.0 { sa / p } else { 0.0 };
-            let psi_a = &self.psi[ca * r..(ca + 1) * r];
-            let dpsi_a = &self.dpsi[ca * r..(ca + 1) * r];
+            let psi_a = self.shapes.psi(ca);
+            let dpsi_a = self.shapes.dpsi(ca);
             let hat = &mut self.psi_hat[a * r..(a + 1) * r];
             for ((h, x), y) in hat.iter_mut().zip(psi_a).zip(dpsi_a) {
                 *h = x + sigma * y;
@@ -776,13 +796,13 @@ impl<'a> ImplicitStepper<'a> {
             let hat = &self.psi_hat[a * r..(a + 1) * r];
             for (b, &pb) in self.woodbury.iter().enumerate() {
                 let w = &self.wr[b * r..(b + 1) * r];
-                let v = p * (dot(hat, w) + self.ell_binv_ell[pa * m_all + pb]);
+                let v = p * (dot4(hat, w) + self.ell_binv_ell[pa * m_all + pb]);
                 self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
             }
             let c = &self.contacts[ca];
             let o = r + c.dof_offset;
             let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
-            self.lambda[a] = p * (dot(hat, &self.rhs[..r]) - lu);
+            self.lambda[a] = p * (dot4(hat, &self.rhs[..r]) - lu);
         }
         // S = I + UᵀB⁻¹G is nonsingular whenever A is (det A = det B · det S);
         // a zero pivot can only come from non-physical input and surfaces as a
@@ -796,8 +816,8 @@ impl<'a> ImplicitStepper<'a> {
             let cb = self.tyres[pb];
             let lb = self.lambda[b];
             let w = &self.wr[b * r..(b + 1) * r];
-            for j in 0..r {
-                self.rhs[j] -= lb * w[j];
+            for (x, w) in self.rhs[..r].iter_mut().zip(w) {
+                *x -= lb * w;
             }
             let o = r + self.contacts[cb].dof_offset;
             for (k, x) in self.binv_ell[pb].iter().enumerate() {
@@ -807,6 +827,7 @@ impl<'a> ImplicitStepper<'a> {
     }
 
     /// Complete state at the current step.
+    #[inline(always)]
     fn fill_snapshot(&mut self) {
         let r = self.r;
         let snap = &mut self.snapshot;
@@ -835,6 +856,7 @@ impl<'a> ImplicitStepper<'a> {
 
 /// LU with partial pivoting in place (row-major m×m, unit lower L below the
 /// diagonal, U on and above it); false on a zero or non-finite pivot.
+#[inline(always)]
 fn lu_in_place(s: &mut [f64], pivots: &mut [usize], m: usize) -> bool {
     for k in 0..m {
         let mut p = k;
@@ -868,6 +890,7 @@ fn lu_in_place(s: &mut [f64], pivots: &mut [usize], m: usize) -> bool {
 }
 
 /// Solves (LU) x = b in place after [`lu_in_place`].
+#[inline(always)]
 fn lu_solve(s: &[f64], pivots: &[usize], b: &mut [f64], m: usize) {
     for k in 0..m {
         b.swap(k, pivots[k]);

@@ -1,0 +1,156 @@
+//! ψ and ∂ψ/∂x of every contact, the per-step geometry the coupled steppers
+//! share (docs/formulation.md, "Contact vector").
+//!
+//! A contact's ψ and ∂ψ/∂x come from its element's [`LineSegment`]: on
+//! entering an element the segment's cubics are contracted with Φ once into
+//! seven r-vectors (ψ's coefficients of ξ⁰…ξ³ and ∂ψ/∂x's of ξ⁰…ξ²), so a
+//! step costs two Horner evaluations per mode instead of a sum over the
+//! element's dofs (16 for a plate). Decks without segments are sampled by
+//! [`crate::model::bridge::Deck::shape_at_into`] on every step.
+//!
+//! Not for: the roughness under the wheels or the contact forces.
+
+use crate::model::bridge::{LineSegment, ShapeSample};
+use crate::solver::problem::Problem;
+
+/// Which element's segment a contact's cached ψ polynomials hold.
+#[derive(Clone, Copy, Debug)]
+struct SegmentCache {
+    /// x-range [m] the coefficients hold for; empty (lo > hi) when none.
+    lo: f64,
+    hi: f64,
+    inv_h: f64,
+}
+
+impl SegmentCache {
+    const NONE: Self = Self {
+        lo: f64::INFINITY,
+        hi: f64::NEG_INFINITY,
+        inv_h: 0.0,
+    };
+}
+
+/// r-vectors per contact in the segment cache: c0…c3 of ψ, e0…e2 of ∂ψ/∂x.
+const SEGMENT_VECTORS: usize = 7;
+
+/// ψ and ∂ψ/∂x of nt contacts (row-major nt×r), refreshed by [`Self::update`].
+/// Allocates nothing after [`Self::new`].
+pub(crate) struct ContactShapes {
+    r: usize,
+    psi: Vec<f64>,
+    dpsi: Vec<f64>,
+    segments: Vec<SegmentCache>,
+    segment_coef: Vec<f64>,
+    /// Whether the deck provides segments (else ψ is sampled every step).
+    use_segments: bool,
+    segment: LineSegment,
+    shape: ShapeSample,
+}
+
+impl ContactShapes {
+    /// Buffers for `nt` contacts of `r` modes, none evaluated yet.
+    pub fn new(r: usize, nt: usize) -> Self {
+        Self {
+            r,
+            psi: vec![0.0; nt * r],
+            dpsi: vec![0.0; nt * r],
+            segments: vec![SegmentCache::NONE; nt],
+            segment_coef: vec![0.0; nt * SEGMENT_VECTORS * r],
+            use_segments: true,
+            segment: LineSegment::EMPTY,
+            shape: ShapeSample::EMPTY,
+        }
+    }
+
+    /// ψ of contact `ci` (r entries).
+    #[inline]
+    pub fn psi(&self, ci: usize) -> &[f64] {
+        &self.psi[ci * self.r..(ci + 1) * self.r]
+    }
+
+    /// ∂ψ/∂x of contact `ci` (r entries).
+    #[inline]
+    pub fn dpsi(&self, ci: usize) -> &[f64] {
+        &self.dpsi[ci * self.r..(ci + 1) * self.r]
+    }
+
+    /// ψ and ∂ψ/∂x of contact `ci` at (x, y), from its cached segment
+    /// (refreshed on entering another element); whether the point is on the
+    /// deck.
+    #[inline(always)]
+    pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64) -> bool {
+        let r = self.r;
+        let cache = self.segments[ci];
+        if !(x >= cache.lo && x <= cache.hi) {
+            let hit = if self.use_segments {
+                problem.deck.line_segment_into(x, y, &mut self.segment)
+            } else {
+                None
+            };
+            match hit {
+                Some(true) => self.load_segment(problem, ci),
+                Some(false) => {
+                    self.segments[ci] = SegmentCache::NONE;
+                    self.psi[ci * r..(ci + 1) * r].fill(0.0);
+                    self.dpsi[ci * r..(ci + 1) * r].fill(0.0);
+                    return false;
+                }
+                None => {
+                    self.use_segments = false;
+                    let on = problem.deck.shape_at_into(x, y, &mut self.shape);
+                    problem.modal.contact_vector_into(
+                        &self.shape,
+                        &mut self.psi[ci * r..(ci + 1) * r],
+                        &mut self.dpsi[ci * r..(ci + 1) * r],
+                    );
+                    return on;
+                }
+            }
+        }
+        let cache = self.segments[ci];
+        let xi = (x - cache.lo) * cache.inv_h;
+        let blk = &self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
+        let (c, e) = blk.split_at(4 * r);
+        let (c0, c) = c.split_at(r);
+        let (c1, c) = c.split_at(r);
+        let (c2, c3) = c.split_at(r);
+        let (e0, e) = e.split_at(r);
+        let (e1, e2) = e.split_at(r);
+        let psi = &mut self.psi[ci * r..(ci + 1) * r];
+        let dpsi = &mut self.dpsi[ci * r..(ci + 1) * r];
+        for j in 0..r {
+            psi[j] = c0[j] + xi * (c1[j] + xi * (c2[j] + xi * c3[j]));
+            dpsi[j] = e0[j] + xi * (e1[j] + xi * e2[j]);
+        }
+        true
+    }
+
+    /// Contracts `self.segment` with Φ into contact `ci`'s coefficient block:
+    /// c_p = Σ_k coef_k,p Φ[dof_k], e_p = (p + 1) c_(p+1) / h.
+    fn load_segment(&mut self, problem: &Problem, ci: usize) {
+        let r = self.r;
+        let seg = &self.segment;
+        let blk = &mut self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
+        blk.fill(0.0);
+        for k in 0..seg.len {
+            let row = problem.modal.phi_row(seg.dof[k]);
+            for (p, &cp) in seg.coef[k].iter().enumerate() {
+                for (b, &phi) in blk[p * r..(p + 1) * r].iter_mut().zip(row) {
+                    *b += cp * phi;
+                }
+            }
+        }
+        let inv_h = 1.0 / seg.h;
+        for p in 0..3 {
+            let scale = (p + 1) as f64 * inv_h;
+            for j in 0..r {
+                blk[(4 + p) * r + j] = scale * blk[(p + 1) * r + j];
+            }
+        }
+        self.segments[ci] = SegmentCache {
+            lo: seg.x0,
+            hi: seg.x0 + seg.h,
+            inv_h,
+        };
+    }
+}
