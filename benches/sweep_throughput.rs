@@ -3,7 +3,9 @@
 //! 1. 1,000 runs of a quarter-car speed × roughness study (`record = "none"`)
 //!    with `--jobs 1` and `--jobs 2`: runs/s, the speed-up, and the share of
 //!    everything but stepping (config resolution, model reuse lookups,
-//!    roughness and time-step set-up, result writing) against the stepping.
+//!    roughness and time-step set-up, result writing) against the stepping,
+//!    in wall time and in CPU time (the process's, from `/proc/self/stat`,
+//!    which a shared machine's waiting for a core does not inflate).
 //! 2. 200 runs on the three-span plate deck: bridge models built (once), and
 //!    the sweep's wall time against 200 separate `vbi run` processes.
 //!
@@ -29,7 +31,31 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
-fn run_sweep(path: &Path, out: &Path, jobs: usize) -> (vbi::sweep::SweepOutcome, f64) {
+/// CPU seconds of this thread (`/proc/thread-self/schedstat`, ns).
+fn thread_cpu() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// CPU seconds of the whole process, its finished threads included (user +
+/// system from `/proc/self/stat`, in clock ticks of 10 ms).
+fn process_cpu() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command's closing parenthesis; utime and stime are
+    // the 14th and 15th of the whole line.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok());
+    match (tick(11), tick(12)) {
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => f64::NAN,
+    }
+}
+
+/// The sweep's outcome, wall seconds and process CPU seconds.
+fn run_sweep(path: &Path, out: &Path, jobs: usize) -> (vbi::sweep::SweepOutcome, f64, f64) {
     let _ = std::fs::remove_dir_all(out);
     let sweep = Sweep::load(path).expect("sweep");
     let opts = SweepOptions {
@@ -39,9 +65,9 @@ fn run_sweep(path: &Path, out: &Path, jobs: usize) -> (vbi::sweep::SweepOutcome,
         shard: Shard::ALL,
         progress: false,
     };
-    let t = Instant::now();
+    let (t, cpu) = (Instant::now(), process_cpu());
     let outcome = vbi::sweep::run(&sweep, &opts).expect("sweep runs");
-    (outcome, t.elapsed().as_secs_f64())
+    (outcome, t.elapsed().as_secs_f64(), process_cpu() - cpu)
 }
 
 fn main() {
@@ -72,41 +98,50 @@ fn main() {
     // Stepping alone: every run prepared first, then stepped, one thread.
     let cache = BridgeCache::default();
     let (mut prep, mut stepping) = (0.0, 0.0);
+    let (mut prep_cpu, mut stepping_cpu) = (0.0, 0.0);
     for id in 0..sweep.len() {
-        let t = Instant::now();
+        let (t, c) = (Instant::now(), thread_cpu());
         let (_, scenario) = prepare(&sweep, &sweep.run(id), &cache).expect("prepare");
         prep += t.elapsed().as_secs_f64();
-        let t = Instant::now();
+        prep_cpu += thread_cpu() - c;
+        let (t, c) = (Instant::now(), thread_cpu());
         step(&scenario).expect("step");
         stepping += t.elapsed().as_secs_f64();
+        stepping_cpu += thread_cpu() - c;
     }
     println!(
-        "quarter car, 1000 runs, one thread: stepping {stepping:.3} s ({:.3} ms/run); \
-         preparing (config resolution, vehicles, road profile, stability limit on the shared \
-         bridge) {prep:.3} s ({:.3} ms/run)",
-        stepping, prep
+        "quarter car, 1000 runs, one thread: stepping {stepping:.3} s ({:.3} ms/run; CPU \
+         {stepping_cpu:.3} s); preparing (config resolution, vehicles, road profile, stability \
+         limit on the shared bridge) {prep:.3} s ({:.3} ms/run; CPU {prep_cpu:.3} s); {} road \
+         grids synthesised",
+        stepping,
+        prep,
+        cache.roads_synthesised()
     );
-    let (o1, t1) = run_sweep(&qc, &dir.join("j1"), 1);
-    let (o2, t2) = run_sweep(&qc, &dir.join("j2"), 2);
+    let (o1, t1, c1) = run_sweep(&qc, &dir.join("j1"), 1);
+    let (o2, t2, c2) = run_sweep(&qc, &dir.join("j2"), 2);
     assert_eq!(o1.failed, 0);
-    for (jobs, o, t) in [(1, &o1, t1), (2, &o2, t2)] {
+    for (jobs, o, t, c) in [(1, &o1, t1, c1), (2, &o2, t2, c2)] {
         println!(
-            "--jobs {jobs}: {t:.3} s = {:.1} runs/s (validation {:.3} s, runs {:.3} s), {} bridge builds",
+            "--jobs {jobs}: {t:.3} s = {:.1} runs/s (validation {:.3} s, runs {:.3} s; CPU \
+             {c:.2} s), {} bridge build(s), {} road grids",
             1000.0 / t,
             o.validate_seconds,
             o.run_seconds,
-            o.bridge_builds
+            o.bridge_builds,
+            o.road_grids
         );
     }
     println!("speed-up --jobs 2 / --jobs 1: {:.2}x", t1 / t2);
     println!(
-        "everything but stepping, --jobs 1: {:.3} s = {:.1} % of the stepping; of it, \
-         preparing {:.1} %, the rest (lookups, journal, tables, threads) {:.3} s = {:.1} %",
+        "everything but stepping, --jobs 1: wall {:.3} s = {:.1} % of the stepping; CPU \
+         {:.3} s = {:.1} % of the stepping's CPU; of it, preparing {:.1} % (CPU {:.1} %)",
         t1 - stepping,
         100.0 * (t1 - stepping) / stepping,
+        c1 - stepping_cpu,
+        100.0 * (c1 - stepping_cpu) / stepping_cpu,
         100.0 * prep / stepping,
-        t1 - stepping - prep,
-        100.0 * (t1 - stepping - prep) / stepping
+        100.0 * prep_cpu / stepping_cpu
     );
 
     // Bridge reuse on the three-span plate deck.
@@ -120,19 +155,18 @@ fn main() {
             deck.display()
         ),
     );
-    let (o, t_sweep) = run_sweep(&ts, &dir.join("ts"), 1);
+    let (o, t_sweep, _) = run_sweep(&ts, &dir.join("ts"), 1);
     println!(
         "three-span deck, 200 runs, --jobs 1: {t_sweep:.2} s, {} bridge model(s) built, {} failed",
         o.bridge_builds, o.failed
     );
-    let (o, t2) = run_sweep(&ts, &dir.join("ts2"), 2);
+    let (o, t2, _) = run_sweep(&ts, &dir.join("ts2"), 2);
     println!(
         "three-span deck, 200 runs, --jobs 2: {t2:.2} s, {} bridge model(s) built",
         o.bridge_builds
     );
-    let vbi = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
-        .join("release/vbi");
+    // Cargo builds the binary for the bench, wherever its target directory is.
+    let vbi = PathBuf::from(env!("CARGO_BIN_EXE_vbi"));
     if !vbi.is_file() {
         println!(
             "(no {}: build it with `cargo build --release` to time separate runs)",

@@ -70,7 +70,8 @@ fn bare(scenario: &Scenario, implicit: bool, secs: f64) -> anyhow::Result<Rate> 
     let mut rate = Rate::default();
     let mut sink = 0.0;
     let started = Instant::now();
-    while started.elapsed().as_secs_f64() < secs {
+    // At least one crossing, however slow (under valgrind).
+    while rate.steps == 0 || started.elapsed().as_secs_f64() < secs {
         let (wall, cpu) = (Instant::now(), thread_cpu());
         if implicit {
             let mut stepper = ImplicitStepper::new(problem, scenario.dt, 1.0)?;

@@ -160,10 +160,19 @@ pub fn parse(
     source: String,
     overrides: &[String],
 ) -> Result<LoadedConfig, ConfigError> {
-    let mut table: toml::Table = source.parse().map_err(|e: toml::de::Error| {
+    let table = parse_text(path, &source)?;
+    from_table(path, source, table, overrides)
+}
+
+/// The TOML table of the text `source` of the file `path` (named in errors).
+///
+/// # Errors
+/// [`ConfigError::Syntax`] with the line and column.
+pub fn parse_text(path: &Path, source: &str) -> Result<toml::Table, ConfigError> {
+    source.parse().map_err(|e: toml::de::Error| {
         let (line, column) = e
             .span()
-            .map(|s| line_column(&source, s.start))
+            .map(|s| line_column(source, s.start))
             .unwrap_or((1, 1));
         ConfigError::Syntax {
             path: path.to_path_buf(),
@@ -171,7 +180,20 @@ pub fn parse(
             column,
             message: e.message().trim().to_string(),
         }
-    })?;
+    })
+}
+
+/// Like [`parse`], from the already parsed `table` of `source` (a
+/// parameter study parses its base config once for all its runs).
+///
+/// # Errors
+/// As [`load`], except [`ConfigError::Io`] and [`ConfigError::Syntax`].
+pub fn from_table(
+    path: &Path,
+    source: String,
+    mut table: toml::Table,
+    overrides: &[String],
+) -> Result<LoadedConfig, ConfigError> {
     let mut overridden = Vec::new();
     for arg in overrides {
         let key = apply_override(&mut table, arg)?;

@@ -5,16 +5,18 @@
 //! the vehicles (traffic, lane checks, roughness, static loads, crossing
 //! time, point probes) is built per config exactly as [`super::build_model`]
 //! builds it, so a scenario on a template equals the one built from scratch
-//! for any config whose `[bridge]` table is the template's.
+//! for any config whose `[bridge]` table is the template's. The road grids
+//! come from a shared [`RoadGrids`] (the same bits as synthesising them).
 
 use super::build::{Model, Scenario};
 use super::load::{ConfigError, LoadedConfig};
-use super::roughness::roughness;
+use super::roughness::roughness_in;
 use super::schema::Method;
 use super::time_step::scenario_with_stability;
 use super::vehicles::vehicle_run;
 use crate::model::bridge::{Deck, LineSegment, ShapeSample};
 use crate::model::modal::ModalBasis;
+use crate::model::road_grids::RoadGrids;
 use crate::model::roughness::RoughnessProfile;
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::Problem;
@@ -79,8 +81,13 @@ impl Deck for SharedDeck {
 }
 
 /// The model of `cfg` on a prebuilt bridge: `cfg.config.bridge` must be the
-/// table `bridge` was built from (the caller's cache key).
-pub fn build_model_on(cfg: &LoadedConfig, bridge: &BridgeTemplate) -> Result<Model, ConfigError> {
+/// table `bridge` was built from (the caller's cache key); its road grids
+/// from `roads`.
+pub fn build_model_on(
+    cfg: &LoadedConfig,
+    bridge: &BridgeTemplate,
+    roads: &RoadGrids,
+) -> Result<Model, ConfigError> {
     if cfg.config.traffic.is_some() {
         return build_traffic_on(cfg, bridge);
     }
@@ -123,7 +130,7 @@ pub fn build_model_on(cfg: &LoadedConfig, bridge: &BridgeTemplate) -> Result<Mod
         },
     };
     let crossing_time = problem.crossing_end_time();
-    problem.roughness = roughness(cfg, &problem, crossing_time, range)?;
+    problem.roughness = roughness_in(cfg, &problem, crossing_time, range, Some(roads))?;
     let influence = bridge.influence.clone();
     let probe = MidspanProbe {
         x: bridge.probe_x,
@@ -142,9 +149,10 @@ pub fn build_model_on(cfg: &LoadedConfig, bridge: &BridgeTemplate) -> Result<Mod
 pub fn build_scenario_on(
     cfg: &LoadedConfig,
     bridge: &BridgeTemplate,
+    roads: &RoadGrids,
     stability: Option<StabilityLimit>,
 ) -> Result<Scenario, ConfigError> {
-    scenario_with_stability(cfg, build_model_on(cfg, bridge)?, stability)
+    scenario_with_stability(cfg, build_model_on(cfg, bridge, roads)?, stability)
 }
 
 /// [`build_model_on`] for a `[traffic]` config: the traffic's tail of

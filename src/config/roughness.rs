@@ -3,6 +3,7 @@
 
 use super::build::check_non_negative;
 use super::load::{ConfigError, LoadedConfig};
+use crate::model::road_grids::RoadGrids;
 use crate::model::roughness::{RoughnessProfile, RoughnessSpec, Tracks};
 use crate::solver::problem::Problem;
 
@@ -11,6 +12,18 @@ pub(super) fn roughness(
     problem: &Problem,
     crossing_time: f64,
     deck: (f64, f64),
+) -> Result<RoughnessProfile, ConfigError> {
+    roughness_in(cfg, problem, crossing_time, deck, None)
+}
+
+/// [`roughness`] with its grids taken from `grids` when given (runs of a
+/// parameter study that share a road realisation).
+pub(super) fn roughness_in(
+    cfg: &LoadedConfig,
+    problem: &Problem,
+    crossing_time: f64,
+    deck: (f64, f64),
+    grids: Option<&RoadGrids>,
 ) -> Result<RoughnessProfile, ConfigError> {
     let Some((spec, tracks)) = roughness_spec(cfg)? else {
         return Ok(RoughnessProfile::flat());
@@ -27,7 +40,7 @@ pub(super) fn roughness(
             }
         }
     }
-    RoughnessProfile::generate_tracks(&spec, tracks, lo, hi, 2.0 * (deck.1 - deck.0))
+    RoughnessProfile::generate_tracks_in(&spec, tracks, lo, hi, 2.0 * (deck.1 - deck.0), grids)
         .map_err(|e| cfg.key_error("roughness", e.to_string()))
 }
 

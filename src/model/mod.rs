@@ -4,6 +4,7 @@
 pub mod bridge;
 pub mod budget;
 pub mod modal;
+pub mod road_grids;
 pub mod roughness;
 pub mod sparse_modes;
 pub mod traffic;

@@ -23,12 +23,15 @@
 //! that, with `ṙ_i = v_i r'(x_i)`, eq. 8, 10), nor any I/O.
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlannerScalar;
 use serde::{Deserialize, Serialize};
+
+use crate::model::road_grids::RoadGrids;
 
 /// The seed's discontinuity frequency n0 = 1/(2π) [cycle/m] (eq. 1).
 pub const SEED_N0: f64 = 1.0 / (2.0 * PI);
@@ -520,6 +523,22 @@ impl RoughnessSeries {
         }
     }
 
+    /// Everything the sampled grid depends on, as bits: equal keys give
+    /// bit-identical grids ([`RoughnessProfile::synthesise`]).
+    pub(crate) fn grid_key(&self) -> Vec<u64> {
+        let mut key = Vec::with_capacity(4 + 3 * self.harmonics.len());
+        key.extend([
+            self.k_first as u64,
+            self.period.to_bits(),
+            self.n_max.to_bits(),
+            self.x_start.to_bits(),
+        ]);
+        for h in &self.harmonics {
+            key.extend([h.n.to_bits(), h.amplitude.to_bits(), h.phase.to_bits()]);
+        }
+        key
+    }
+
     /// The harmonics, in increasing n.
     pub fn harmonics(&self) -> &[Harmonic] {
         &self.harmonics
@@ -691,7 +710,9 @@ pub struct RoughnessProfile {
     /// [`Tracks::Coherent`]); `None`
     /// when every wheel reads this one.
     right: Option<Box<RoughnessProfile>>,
-    samples: Vec<RoughnessSample>,
+    /// The grid over one period, shared by the profiles of one series
+    /// ([`crate::model::road_grids`]).
+    samples: Arc<[RoughnessSample]>,
     mask: usize,
     x_start: f64,
     x_end: f64,
@@ -706,7 +727,7 @@ impl RoughnessProfile {
     pub fn flat() -> Self {
         Self {
             right: None,
-            samples: Vec::new(),
+            samples: Arc::from(Vec::new()),
             mask: 0,
             x_start: 0.0,
             x_end: 0.0,
@@ -730,8 +751,19 @@ impl RoughnessProfile {
         x_end: f64,
         min_length: f64,
     ) -> Result<Self, RoughnessError> {
+        Self::generate_in(spec, x_start, x_end, min_length, None)
+    }
+
+    /// [`Self::generate`], its grid taken from `grids` when given.
+    fn generate_in(
+        spec: &RoughnessSpec,
+        x_start: f64,
+        x_end: f64,
+        min_length: f64,
+        grids: Option<&RoadGrids>,
+    ) -> Result<Self, RoughnessError> {
         let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
-        Ok(Self::from_series(&series))
+        Ok(Self::from_series_in(&series, grids))
     }
 
     /// [`Self::generate`] with the wheel tracks of `tracks`: one profile, or
@@ -745,18 +777,32 @@ impl RoughnessProfile {
         x_end: f64,
         min_length: f64,
     ) -> Result<Self, RoughnessError> {
+        Self::generate_tracks_in(spec, tracks, x_start, x_end, min_length, None)
+    }
+
+    /// [`Self::generate_tracks`], the grids taken from `grids` when given
+    /// (the same bits: a grid depends only on its series).
+    pub fn generate_tracks_in(
+        spec: &RoughnessSpec,
+        tracks: Tracks,
+        x_start: f64,
+        x_end: f64,
+        min_length: f64,
+        grids: Option<&RoadGrids>,
+    ) -> Result<Self, RoughnessError> {
         let series = RoughnessSeries::new(spec, x_start, x_end, min_length)?;
-        let mut left = Self::from_series(&series);
+        let mut left = Self::from_series_in(&series, grids);
         let Some(seed) = spec.seed() else {
             return Ok(left);
         };
         let right = match tracks {
             Tracks::Same => return Ok(left),
-            Tracks::Independent => Self::generate(
+            Tracks::Independent => Self::generate_in(
                 &spec.with_seed(track_seed(seed, 1)),
                 x_start,
                 x_end,
                 min_length,
+                grids,
             )?,
             Tracks::Coherent { length } => {
                 if !(length.is_finite() && length >= 0.0) {
@@ -766,7 +812,7 @@ impl RoughnessProfile {
                         reason: "must be a finite length >= 0 [m]",
                     });
                 }
-                Self::from_series(&series.coherent_partner(track_seed(seed, 1), tracks))
+                Self::from_series_in(&series.coherent_partner(track_seed(seed, 1), tracks), grids)
             }
         };
         left.right = Some(Box::new(right));
@@ -805,8 +851,43 @@ impl RoughnessProfile {
     /// `r'_j = Re Σ_k i 2π n_k a_k e^{iθ_k} e^{2πi kj/N}`,
     /// θ_k = 2π n_k x_start − φ_k. An empty series gives [`RoughnessProfile::flat`].
     pub fn from_series(series: &RoughnessSeries) -> Self {
-        let Some(last) = series.harmonics.last() else {
+        Self::from_series_in(series, None)
+    }
+
+    /// [`Self::from_series`], the grid taken from `grids` when given.
+    fn from_series_in(series: &RoughnessSeries, grids: Option<&RoadGrids>) -> Self {
+        if series.harmonics.is_empty() {
             return Self::flat();
+        }
+        let samples = match grids {
+            Some(g) => g.grid(series),
+            None => Arc::from(Self::synthesise(series)),
+        };
+        let len = samples.len();
+        let dx = series.period / len as f64;
+        let mut profile = Self {
+            right: None,
+            samples,
+            mask: len - 1,
+            x_start: series.x_start,
+            x_end: series.x_end,
+            dx,
+            inv_dx: 1.0 / dx,
+            r_start: 0.0,
+            r_end: 0.0,
+        };
+        profile.r_start = profile.interpolate(series.x_start).0;
+        profile.r_end = profile.interpolate(series.x_end).0;
+        profile
+    }
+
+    /// The grid of a series with harmonics (see [`Self::from_series`]): r
+    /// and r' at N points over one period. Depends on the harmonics, k_first,
+    /// the period, n_max and x_start only (what [`RoughnessSeries::grid_key`]
+    /// holds), not on x_end.
+    pub(crate) fn synthesise(series: &RoughnessSeries) -> Vec<RoughnessSample> {
+        let Some(last) = series.harmonics.last() else {
+            return Vec::new();
         };
         let period = series.period;
         let k_last = series.k_first + series.harmonics.len() - 1;
@@ -816,7 +897,6 @@ impl RoughnessProfile {
             .max(2 * k_last + 2)
             .max(16);
         let len = needed.next_power_of_two();
-        let dx = period / len as f64;
 
         let mut samples = vec![RoughnessSample::default(); len];
         FFT_SCRATCH.with(|cell| {
@@ -852,21 +932,7 @@ impl RoughnessProfile {
                 s.dr_dx = z.re;
             }
         });
-
-        let mut profile = Self {
-            right: None,
-            samples,
-            mask: len - 1,
-            x_start: series.x_start,
-            x_end: series.x_end,
-            dx,
-            inv_dx: 1.0 / dx,
-            r_start: 0.0,
-            r_end: 0.0,
-        };
-        profile.r_start = profile.interpolate(series.x_start).0;
-        profile.r_end = profile.interpolate(series.x_end).0;
-        profile
+        samples
     }
 
     /// (r \[m\], dr/dx [-]) at x \[m\], O(1), no allocation.

@@ -697,3 +697,31 @@ fn solve_small(l: &[f64], inv_diag: &[f64], b: &mut [f64], m: usize) {
         b[i] = v * inv_diag[i];
     }
 }
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::CoupledStepper;
+    use crate::solver::simd::{has_avx2, testing};
+
+    /// The AVX2 copy of the step gives the scalar copy's bits on every step
+    /// of whole crossings.
+    #[test]
+    fn avx2_step_reproduces_the_scalar_bits() {
+        if !has_avx2() {
+            eprintln!("no AVX2 on this CPU: nothing to compare");
+            return;
+        }
+        for (config, overrides) in testing::CASES {
+            let sc = testing::scenario(config, overrides);
+            let p = &sc.model.problem;
+            let mut scalar = CoupledStepper::new(p, sc.dt).expect("stepper");
+            let mut wide = CoupledStepper::new(p, sc.dt).expect("stepper");
+            for _ in 0..=sc.steps {
+                scalar.step_body();
+                // SAFETY: the CPU supports AVX2 (checked above).
+                unsafe { wide.step_avx2() };
+                testing::assert_same_bits(scalar.snapshot(), wide.snapshot(), config);
+            }
+        }
+    }
+}

@@ -56,41 +56,58 @@ pub fn stability_limit(problem: &Problem, t_end: f64, samples: usize) -> Stabili
         let block = &l_inv[vi] * &run.vehicle.stiffness * l_inv[vi].transpose();
         base.view_mut((o, o), (k, k)).copy_from(&block);
     }
+    // Per tyre: (vehicle, contact, −L_v⁻¹ℓ, k_t), the vehicle part of g
+    // being constant.
+    let mut tyres = Vec::new();
+    for (vi, run) in problem.traffic.iter().enumerate() {
+        for (ci, c) in run.vehicle.contacts.iter().enumerate() {
+            let crate::model::vehicle::ContactLaw::Tyre { ell, kt, .. } = &c.law else {
+                continue;
+            };
+            tyres.push((vi, ci, -(&l_inv[vi] * ell), *kt));
+        }
+    }
     let mut shape = ShapeSample::EMPTY;
-    let mut psi = vec![0.0; r];
+    let mut psi = vec![0.0; r * tyres.len()];
     let mut dpsi = vec![0.0; r];
     let samples = samples.max(2);
     let mut best = (0.0_f64, 0.0_f64);
+    // λ of the samples with every tyre off the deck (ψ = +0): their
+    // matrices have the same bits, so one eigen solve serves them all.
+    let mut off_deck: Option<f64> = None;
+    let mut a = base.clone();
     for s in 0..samples {
         let t = t_end * s as f64 / (samples - 1) as f64;
-        let mut a = base.clone();
-        for (vi, run) in problem.traffic.iter().enumerate() {
-            for (ci, c) in run.vehicle.contacts.iter().enumerate() {
-                let crate::model::vehicle::ContactLaw::Tyre { ell, kt, .. } = &c.law else {
-                    continue;
-                };
-                let x = run.contact_x(ci, t);
-                let y = run.contact_y(ci);
-                problem.deck.shape_at_into(x, y, &mut shape);
-                problem
-                    .modal
-                    .contact_vector_into(&shape, &mut psi, &mut dpsi);
+        let mut all_off = true;
+        for (k, (vi, ci, _, _)) in tyres.iter().enumerate() {
+            let run = &problem.traffic[*vi];
+            let x = run.contact_x(*ci, t);
+            let y = run.contact_y(*ci);
+            problem.deck.shape_at_into(x, y, &mut shape);
+            let p = &mut psi[k * r..(k + 1) * r];
+            problem.modal.contact_vector_into(&shape, p, &mut dpsi);
+            all_off &= p.iter().all(|v| v.to_bits() == 0);
+        }
+        let known = if all_off { off_deck } else { None };
+        let lambda_max = known.unwrap_or_else(|| {
+            a.copy_from(&base);
+            for (k, (vi, _, lg, kt)) in tyres.iter().enumerate() {
                 let mut g = DVector::zeros(n);
-                g.rows_mut(0, r).copy_from_slice(&psi);
-                let o = r + offsets[vi];
-                let k = ell.len();
-                let lg = -(&l_inv[vi] * ell);
-                g.rows_mut(o, k).copy_from(&lg);
+                g.rows_mut(0, r).copy_from_slice(&psi[k * r..(k + 1) * r]);
+                g.rows_mut(r + offsets[*vi], lg.len()).copy_from(lg);
                 a += *kt * &g * g.transpose();
             }
+            if n <= DENSE_EIGEN_MAX {
+                a.symmetric_eigenvalues().max()
+            } else {
+                (0..n)
+                    .map(|i| (0..n).map(|j| a[(i, j)].abs()).sum::<f64>())
+                    .fold(0.0, f64::max)
+            }
+        });
+        if all_off {
+            off_deck = Some(lambda_max);
         }
-        let lambda_max = if n <= DENSE_EIGEN_MAX {
-            a.symmetric_eigenvalues().max()
-        } else {
-            (0..n)
-                .map(|i| (0..n).map(|j| a[(i, j)].abs()).sum::<f64>())
-                .fold(0.0, f64::max)
-        };
         if lambda_max > best.0 {
             best = (lambda_max, t);
         }

@@ -1,12 +1,15 @@
-//! Running the runs: the bridge cache (FE model, modes and static influence
-//! built once per distinct resolved `[bridge]` table and shared by every run
-//! on it), the in-memory stepping loop that gathers a row's figures, the
-//! optional per-run recording, and the worker pool.
+//! Running the runs: the caches of what runs share (the base config parsed
+//! once; FE model, modes and static influence built once per distinct
+//! resolved `[bridge]` table; the stability limit once per config but its
+//! road; each road realisation's sampled grid once), the in-memory stepping
+//! loop that gathers a row's figures, the optional per-run recording, and
+//! the worker pool.
 
 use super::plan::{Record, RunSpec, Sweep};
 use super::results::Row;
 use crate::config::reuse::{build_scenario_on, BridgeTemplate};
 use crate::config::{build_model, LoadedConfig, Scenario};
+use crate::model::road_grids::RoadGrids;
 use crate::record::proto::Status;
 use crate::record::recorder::write_header;
 use crate::record::{McapSink, Topic};
@@ -30,9 +33,13 @@ type Slot = Arc<Mutex<Option<Arc<BridgeTemplate>>>>;
 pub struct BridgeCache {
     map: Mutex<HashMap<String, Slot>>,
     builds: AtomicU64,
-    /// Stability limits by the resolved config without its `[roughness]`
-    /// (the limit does not depend on the road).
+    /// Stability limits by the config without its `[roughness]` (the
+    /// limit does not depend on the road): base path and other overrides.
     stability: Mutex<HashMap<String, StabilityLimit>>,
+    /// Road grids by series: the runs of one realisation share its road.
+    roads: RoadGrids,
+    /// Base configs by path: text and table, read and parsed once.
+    bases: Mutex<HashMap<PathBuf, Arc<(String, toml::Table)>>>,
 }
 
 impl BridgeCache {
@@ -41,9 +48,35 @@ impl BridgeCache {
         self.builds.load(Ordering::Relaxed)
     }
 
+    /// How many road grids were synthesised.
+    pub fn roads_synthesised(&self) -> u64 {
+        self.roads.synthesised()
+    }
+
+    /// The text and table of the base config `path`, read once.
+    fn base(&self, path: &Path) -> Result<Arc<(String, toml::Table)>, String> {
+        let mut map = self.bases.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(b) = map.get(path) {
+            return Ok(b.clone());
+        }
+        let source = std::fs::read_to_string(path).map_err(|source| {
+            crate::config::ConfigError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+            .to_string()
+        })?;
+        let table = crate::config::load::parse_text(path, &source).map_err(|e| e.to_string())?;
+        let b = Arc::new((source, table));
+        map.insert(path.to_path_buf(), b.clone());
+        Ok(b)
+    }
+
     /// The scenario of `cfg`, its bridge taken from the cache or built once.
     /// A failed build is not cached (the failure may be the vehicles').
-    pub fn scenario(&self, cfg: &LoadedConfig) -> Result<Scenario, String> {
+    /// `stability_key` names the config without its `[roughness]`: the
+    /// limit does not depend on the road.
+    pub fn scenario(&self, cfg: &LoadedConfig, stability_key: &str) -> Result<Scenario, String> {
         let key = format!(
             "{}\n{}",
             cfg.path.display(),
@@ -66,22 +99,15 @@ impl BridgeCache {
                 }
             }
         };
-        let key = cfg
-            .resolved_toml
-            .parse::<toml::Table>()
-            .map(|mut t| {
-                t.remove("roughness");
-                format!("{}\n{}", cfg.path.display(), t)
-            })
-            .ok();
-        let known = key.as_ref().and_then(|k| {
+        let known = {
             let map = self.stability.lock().unwrap_or_else(|p| p.into_inner());
-            map.get(k).copied()
-        });
-        let scenario = build_scenario_on(cfg, &template, known).map_err(|e| e.to_string())?;
-        if let (Some(k), None) = (key, known) {
+            map.get(stability_key).copied()
+        };
+        let scenario =
+            build_scenario_on(cfg, &template, &self.roads, known).map_err(|e| e.to_string())?;
+        if known.is_none() {
             let mut map = self.stability.lock().unwrap_or_else(|p| p.into_inner());
-            map.insert(k, scenario.stability);
+            map.insert(stability_key.to_string(), scenario.stability);
         }
         Ok(scenario)
     }
@@ -93,9 +119,19 @@ pub fn prepare(
     spec: &RunSpec,
     cache: &BridgeCache,
 ) -> Result<(LoadedConfig, Scenario), String> {
-    let cfg = crate::config::load(&sweep.base, &spec.overrides(sweep.record))
-        .map_err(|e| e.to_string())?;
-    let scenario = cache.scenario(&cfg)?;
+    let overrides = spec.overrides(sweep.record);
+    let base = cache.base(&sweep.base)?;
+    let cfg =
+        crate::config::load::from_table(&sweep.base, base.0.clone(), base.1.clone(), &overrides)
+            .map_err(|e| e.to_string())?;
+    // The stability limit does not depend on the road: one per base and
+    // overrides without the roughness keys (in their fixed order).
+    let mut key = format!("{}", sweep.base.display());
+    for o in overrides.iter().filter(|o| !o.starts_with("roughness.")) {
+        key.push('\n');
+        key.push_str(o);
+    }
+    let scenario = cache.scenario(&cfg, &key)?;
     Ok((cfg, scenario))
 }
 

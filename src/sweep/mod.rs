@@ -81,6 +81,8 @@ pub struct SweepOutcome {
     pub resumed: usize,
     /// Bridge models (mode solves) built.
     pub bridge_builds: u64,
+    /// Road grids synthesised (runs of one realisation share one).
+    pub road_grids: u64,
     /// Wall time of validation and of the runs [s].
     pub validate_seconds: f64,
     pub run_seconds: f64,
@@ -226,6 +228,7 @@ pub fn run(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, SweepErro
         failed,
         resumed,
         bridge_builds: cache.builds(),
+        road_grids: cache.roads_synthesised(),
         validate_seconds,
         run_seconds,
     })

@@ -701,3 +701,53 @@ fn summary_recordings_carry_the_runs_lift_off_figures() {
     assert_eq!(swept.most_tensile_force, alone.most_tensile_force);
     assert_eq!(swept.impact_factor, alone.impact_factor);
 }
+
+/// Runs that share a road realisation (same roughness seed and class, any
+/// speed) share its sampled grid: 2 speeds × 2 classes × 3 realisations
+/// synthesise 6 grids for 12 runs, and every row is bit for bit that of
+/// the run built from scratch (its own road, its own stability limit).
+#[test]
+fn runs_of_one_road_realisation_share_its_grid_and_match_runs_built_from_scratch() {
+    let dir = common::scratch("sweep_road_grids");
+    let base = common::config_path("sweeps/quarter-car-30m.toml");
+    let path = common::write_config(
+        &dir,
+        "roads.toml",
+        &format!(
+            "base = \"{}\"\nseed = 4\nsamples = 3\n[grid]\n\"vehicles.0.speed\" = [15.0, 25.0]\n\
+             \"roughness.class\" = [\"A\", \"C\"]\n",
+            base.display()
+        ),
+    );
+    let sweep = vbi::sweep::plan::Sweep::load(&path).expect("sweep");
+    let opts = vbi::sweep::SweepOptions {
+        out_dir: dir.join("out"),
+        jobs: 2,
+        resume: false,
+        shard: vbi::sweep::shard::Shard::ALL,
+        progress: false,
+    };
+    let outcome = vbi::sweep::run(&sweep, &opts).expect("sweep");
+    assert_eq!(outcome.failed, 0);
+    assert_eq!(outcome.rows.len(), 12);
+    assert_eq!(outcome.road_grids, 6, "one grid per class and realisation");
+    for row in &outcome.rows {
+        let spec = sweep.run(row.run);
+        let loaded = vbi::config::load(&base, &spec.overrides(sweep.record)).unwrap();
+        let scenario = vbi::config::build_scenario(&loaded).unwrap();
+        let h = vbi::run::midspan_history(&scenario).unwrap();
+        let r = row.run;
+        assert_eq!(row.dt.to_bits(), scenario.dt.to_bits(), "run {r}: dt");
+        assert_eq!(row.steps, scenario.steps, "run {r}: steps");
+        assert_eq!(
+            row.impact_factor.to_bits(),
+            h.peaks.impact_factor().to_bits(),
+            "run {r}: impact factor"
+        );
+        assert_eq!(
+            row.max_dynamic.to_bits(),
+            h.peaks.max_dynamic.to_bits(),
+            "run {r}: max |w|"
+        );
+    }
+}

@@ -910,3 +910,33 @@ fn lu_solve(s: &[f64], pivots: &[usize], b: &mut [f64], m: usize) {
         b[i] = v / s[i * m + i];
     }
 }
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::ImplicitStepper;
+    use crate::solver::simd::{has_avx2, testing};
+
+    /// The AVX2 copy of the step gives the scalar copy's bits on every step
+    /// of whole crossings, trapezoidal and generalized-α.
+    #[test]
+    fn avx2_step_reproduces_the_scalar_bits() {
+        if !has_avx2() {
+            eprintln!("no AVX2 on this CPU: nothing to compare");
+            return;
+        }
+        for (config, overrides) in testing::CASES {
+            let sc = testing::scenario(config, overrides);
+            let p = &sc.model.problem;
+            for rho_inf in [1.0, 0.8] {
+                let mut scalar = ImplicitStepper::new(p, sc.dt, rho_inf).expect("stepper");
+                let mut wide = ImplicitStepper::new(p, sc.dt, rho_inf).expect("stepper");
+                for _ in 0..=sc.steps {
+                    scalar.try_step_body().expect("step");
+                    // SAFETY: the CPU supports AVX2 (checked above).
+                    unsafe { wide.try_step_avx2() }.expect("step");
+                    testing::assert_same_bits(scalar.snapshot(), wide.snapshot(), config);
+                }
+            }
+        }
+    }
+}
