@@ -77,11 +77,11 @@ impl BridgeCache {
     /// `stability_key` names the config without its `[roughness]`: the
     /// limit does not depend on the road.
     pub fn scenario(&self, cfg: &LoadedConfig, stability_key: &str) -> Result<Scenario, String> {
-        let key = format!(
-            "{}\n{}",
-            cfg.path.display(),
-            toml::to_string(&cfg.config.bridge).unwrap_or_default()
-        );
+        // Keyed by the bridge's own table: an empty key would share one model
+        // between different bridges, so a failed serialisation is an error.
+        let bridge = toml::to_string(&cfg.config.bridge)
+            .map_err(|e| format!("cannot serialise the [bridge] table as a cache key: {e}"))?;
+        let key = format!("{}\n{bridge}", cfg.path.display());
         let slot = {
             let mut map = self.map.lock().unwrap_or_else(|p| p.into_inner());
             map.entry(key).or_default().clone()
