@@ -93,6 +93,9 @@ struct Side {
     count: u64,
 }
 
+/// A recording's compared channels by topic.
+type ChannelsByTopic = BTreeMap<String, Side>;
+
 /// The one message of a one-message topic: its sample and text fields.
 type DirectSample = (Sample, Vec<(String, String)>);
 
@@ -154,61 +157,8 @@ pub(super) fn compare(
     excluded_topics.sort();
     excluded_topics.dedup();
 
-    // Channels by topic, per recording; non-protobuf ones skipped.
-    let mut skipped = Vec::new();
-    let mut by_topic: [BTreeMap<String, Side>; 2] = [BTreeMap::new(), BTreeMap::new()];
-    for (side, rec) in recs.iter().enumerate() {
-        for channel in rec.channels().values() {
-            if !selected(&channel.topic) {
-                continue;
-            }
-            let schema = rec.schema(channel.schema_id);
-            let protobuf = channel.message_encoding == PROTOBUF
-                && schema.is_some_and(|s| s.encoding == PROTOBUF);
-            let Some(schema) = schema.filter(|_| protobuf) else {
-                skipped.push(SkippedChannel {
-                    recording: side_name(side).to_owned(),
-                    topic: channel.topic.clone(),
-                    message_encoding: channel.message_encoding.clone(),
-                    schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
-                });
-                continue;
-            };
-            let descriptor = message_descriptor(schema).map_err(|reason| ReplayError::Schema {
-                path: rec.path().to_path_buf(),
-                topic: channel.topic.clone(),
-                schema: schema.name.clone(),
-                reason,
-            })?;
-            let mut key = channel.topic.clone();
-            if by_topic[side].contains_key(&key) {
-                key = format!("{} (channel {})", channel.topic, channel.id);
-            }
-            by_topic[side].insert(
-                key,
-                Side {
-                    channel: channel.id,
-                    descriptor,
-                    count: channel.message_count,
-                },
-            );
-        }
-    }
-    let all_topics: BTreeSet<&str> = recs
-        .iter()
-        .flat_map(|rec| rec.channels().values())
-        .map(|c| c.topic.as_str())
-        .collect();
-    for glob in &options.topics {
-        if !all_topics.iter().any(|t| glob.matches(t)) {
-            return Err(no_match(
-                "--topic",
-                glob,
-                "topic of either recording",
-                &all_topics,
-            ));
-        }
-    }
+    let (mut by_topic, skipped) = channels_by_topic(&recs, &selected)?;
+    check_topic_globs(&recs, options)?;
     let mut topics_only: [Vec<String>; 2] = [Vec::new(), Vec::new()];
     for side in 0..2 {
         topics_only[side] = by_topic[side]
@@ -218,64 +168,13 @@ pub(super) fn compare(
             .collect();
     }
 
-    // Paired topics and the routes of their channels.
-    let mut states: Vec<TopicState> = Vec::new();
-    let mut routes: [HashMap<u16, usize>; 2] = [HashMap::new(), HashMap::new()];
-    let [sides_a, sides_b] = &mut by_topic;
-    for (topic, sa) in std::mem::take(sides_a) {
-        let Some(sb) = sides_b.remove(&topic) else {
-            continue;
-        };
-        let direct = sa.count == 1 && sb.count == 1;
-        // The coarser run: fewer messages; the first recording on a tie.
-        let coarse = usize::from(sb.count < sa.count);
-        routes[0].insert(sa.channel, states.len());
-        routes[1].insert(sb.channel, states.len());
-        states.push(TopicState {
-            schemas: [
-                sa.descriptor.full_name().to_owned(),
-                sb.descriptor.full_name().to_owned(),
-            ],
-            counts: [sa.count, sb.count],
-            table: FieldTable::new(options.fields.clone()),
-            flatteners: [
-                Flattener::new(sa.descriptor, 0, direct),
-                Flattener::new(sb.descriptor, 1, direct),
-            ],
-            is_direct: direct,
-            coarse,
-            lanes: Vec::new(),
-            lane_index: HashMap::new(),
-            at_key: [None, None],
-            ranks: [HashMap::new(), HashMap::new()],
-            direct: [None, None],
-            acc: Vec::new(),
-            capture_cols: Vec::new(),
-            paired: 0,
-            unkeyed: [0, 0],
-            topic,
-        });
-    }
+    let (mut states, routes) = pair_topics(&mut by_topic, options);
 
     let mut clocks = match options.align {
         Alignment::Time => None,
         Alignment::Position => Some([position_clock(&recs[0])?, position_clock(&recs[1])?]),
     };
-    let sign = match &clocks {
-        Some([ca, cb]) => {
-            if ca.sign() != cb.sign() {
-                return Err(ReplayError::Position {
-                    path: recs[1].path().to_path_buf(),
-                    reason: format!(
-                        "its leading vehicle travels the other way from the one in {}",
-                        recs[0].path().display()
-                    ),
-                });
-            }
-            ca.sign()
-        }
-        None => 1.0,
-    };
+    let sign = travel_sign(&clocks, &recs)?;
     let to_report = |key: f64| key * options.align.key_to_report() * sign;
 
     let mut streams = [
@@ -332,24 +231,7 @@ pub(super) fn compare(
         heads[side] = head_key(&mut streams[side], &mut clocks, side)?;
     }
 
-    if !options.fields.is_empty() {
-        let mut paths: BTreeSet<&str> = BTreeSet::new();
-        let mut selected: BTreeSet<&str> = BTreeSet::new();
-        for state in &states {
-            paths.extend(state.table.all_paths());
-            selected.extend((0..state.table.len()).filter_map(|id| state.table.name(id)));
-        }
-        for glob in &options.fields {
-            if !selected.iter().any(|f| glob.matches(f)) {
-                return Err(no_match(
-                    "--field",
-                    glob,
-                    "field of the compared topics",
-                    &paths,
-                ));
-            }
-        }
-    }
+    check_field_globs(&states, options)?;
     let tolerances = &options.tolerances;
     let mut topic_diffs = Vec::new();
     let mut field_diffs = Vec::new();
@@ -371,6 +253,166 @@ pub(super) fn compare(
         field_diffs,
     );
     Ok((report, series))
+}
+
+/// The selected channels of each recording by topic (a topic's second
+/// channel keyed `topic (channel id)`), and the non-protobuf ones skipped.
+fn channels_by_topic(
+    recs: &[Recording; 2],
+    selected: &dyn Fn(&str) -> bool,
+) -> Result<([ChannelsByTopic; 2], Vec<SkippedChannel>), ReplayError> {
+    let mut skipped = Vec::new();
+    let mut by_topic: [ChannelsByTopic; 2] = [BTreeMap::new(), BTreeMap::new()];
+    for (side, rec) in recs.iter().enumerate() {
+        for channel in rec.channels().values() {
+            if !selected(&channel.topic) {
+                continue;
+            }
+            let schema = rec.schema(channel.schema_id);
+            let protobuf = channel.message_encoding == PROTOBUF
+                && schema.is_some_and(|s| s.encoding == PROTOBUF);
+            let Some(schema) = schema.filter(|_| protobuf) else {
+                skipped.push(SkippedChannel {
+                    recording: side_name(side).to_owned(),
+                    topic: channel.topic.clone(),
+                    message_encoding: channel.message_encoding.clone(),
+                    schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
+                });
+                continue;
+            };
+            let descriptor = message_descriptor(schema).map_err(|reason| ReplayError::Schema {
+                path: rec.path().to_path_buf(),
+                topic: channel.topic.clone(),
+                schema: schema.name.clone(),
+                reason,
+            })?;
+            let mut key = channel.topic.clone();
+            if by_topic[side].contains_key(&key) {
+                key = format!("{} (channel {})", channel.topic, channel.id);
+            }
+            by_topic[side].insert(
+                key,
+                Side {
+                    channel: channel.id,
+                    descriptor,
+                    count: channel.message_count,
+                },
+            );
+        }
+    }
+    Ok((by_topic, skipped))
+}
+
+/// Every `--topic` glob names a topic of either recording.
+fn check_topic_globs(recs: &[Recording; 2], options: &DiffOptions) -> Result<(), ReplayError> {
+    let all_topics: BTreeSet<&str> = recs
+        .iter()
+        .flat_map(|rec| rec.channels().values())
+        .map(|c| c.topic.as_str())
+        .collect();
+    for glob in &options.topics {
+        if !all_topics.iter().any(|t| glob.matches(t)) {
+            return Err(no_match(
+                "--topic",
+                glob,
+                "topic of either recording",
+                &all_topics,
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The topics present in both recordings, each with its state, and per
+/// recording the route channel id → topic state.
+fn pair_topics(
+    by_topic: &mut [ChannelsByTopic; 2],
+    options: &DiffOptions,
+) -> (Vec<TopicState>, [HashMap<u16, usize>; 2]) {
+    let mut states: Vec<TopicState> = Vec::new();
+    let mut routes: [HashMap<u16, usize>; 2] = [HashMap::new(), HashMap::new()];
+    let [sides_a, sides_b] = by_topic;
+    for (topic, sa) in std::mem::take(sides_a) {
+        let Some(sb) = sides_b.remove(&topic) else {
+            continue;
+        };
+        let direct = sa.count == 1 && sb.count == 1;
+        // The coarser run: fewer messages; the first recording on a tie.
+        let coarse = usize::from(sb.count < sa.count);
+        routes[0].insert(sa.channel, states.len());
+        routes[1].insert(sb.channel, states.len());
+        states.push(TopicState {
+            schemas: [
+                sa.descriptor.full_name().to_owned(),
+                sb.descriptor.full_name().to_owned(),
+            ],
+            counts: [sa.count, sb.count],
+            table: FieldTable::new(options.fields.clone()),
+            flatteners: [
+                Flattener::new(sa.descriptor, 0, direct),
+                Flattener::new(sb.descriptor, 1, direct),
+            ],
+            is_direct: direct,
+            coarse,
+            lanes: Vec::new(),
+            lane_index: HashMap::new(),
+            at_key: [None, None],
+            ranks: [HashMap::new(), HashMap::new()],
+            direct: [None, None],
+            acc: Vec::new(),
+            capture_cols: Vec::new(),
+            paired: 0,
+            unkeyed: [0, 0],
+            topic,
+        });
+    }
+    (states, routes)
+}
+
+/// The direction both leading vehicles travel in (1 in time alignment); an
+/// error when they travel opposite ways.
+fn travel_sign(
+    clocks: &Option<[PositionClock; 2]>,
+    recs: &[Recording; 2],
+) -> Result<f64, ReplayError> {
+    Ok(match clocks {
+        Some([ca, cb]) => {
+            if ca.sign() != cb.sign() {
+                return Err(ReplayError::Position {
+                    path: recs[1].path().to_path_buf(),
+                    reason: format!(
+                        "its leading vehicle travels the other way from the one in {}",
+                        recs[0].path().display()
+                    ),
+                });
+            }
+            ca.sign()
+        }
+        None => 1.0,
+    })
+}
+
+/// Every `--field` glob names a field of the compared topics.
+fn check_field_globs(states: &[TopicState], options: &DiffOptions) -> Result<(), ReplayError> {
+    if !options.fields.is_empty() {
+        let mut paths: BTreeSet<&str> = BTreeSet::new();
+        let mut selected: BTreeSet<&str> = BTreeSet::new();
+        for state in states {
+            paths.extend(state.table.all_paths());
+            selected.extend((0..state.table.len()).filter_map(|id| state.table.name(id)));
+        }
+        for glob in &options.fields {
+            if !selected.iter().any(|f| glob.matches(f)) {
+                return Err(no_match(
+                    "--field",
+                    glob,
+                    "field of the compared topics",
+                    &paths,
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Advances `stream` to its next message and returns `Some(key)` (the key
