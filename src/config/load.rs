@@ -144,11 +144,18 @@ fn join_key(prefix: &str, path: &str) -> String {
 /// Reads `path`, applies `overrides` (`KEY=VALUE`, dotted keys, array indices
 /// as numbers) and deserializes the typed config.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedConfig, ConfigError> {
-    let source = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+    parse(path, read(path)?, overrides)
+}
+
+/// The text of the config file `path`.
+///
+/// # Errors
+/// [`ConfigError::Io`] naming the file.
+pub fn read(path: &Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    parse(path, source, overrides)
+    })
 }
 
 /// Like [`load`], from the text `source` of the file `path` (named in errors).

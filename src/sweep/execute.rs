@@ -59,13 +59,7 @@ impl BridgeCache {
         if let Some(b) = map.get(path) {
             return Ok(b.clone());
         }
-        let source = std::fs::read_to_string(path).map_err(|source| {
-            crate::config::ConfigError::Io {
-                path: path.to_path_buf(),
-                source,
-            }
-            .to_string()
-        })?;
+        let source = crate::config::load::read(path).map_err(|e| e.to_string())?;
         let table = crate::config::load::parse_text(path, &source).map_err(|e| e.to_string())?;
         let b = Arc::new((source, table));
         map.insert(path.to_path_buf(), b.clone());

@@ -102,11 +102,14 @@ fn live(scenario: &Scenario) -> Vec<Series> {
 pub fn live_series(scenario: &Scenario) -> Vec<(String, String)> {
     live(scenario)
         .iter()
-        .map(|s| {
-            let field = s.field_path(scenario);
-            (entity_path("", &s.topic().name(), &field), field)
-        })
+        .map(|s| path_and_field(scenario, s))
         .collect()
+}
+
+/// The entity path and field path of one series.
+fn path_and_field(scenario: &Scenario, s: &Series) -> (String, String) {
+    let field = s.field_path(scenario);
+    (entity_path("", &s.topic().name(), &field), field)
 }
 
 /// The recording's name as the viewer lists it, e.g.
@@ -175,8 +178,7 @@ impl RerunSink {
             wheels += r.vehicle.contacts.len();
         }
         let style = |s: &Series| {
-            let field = s.field_path(scenario);
-            let path = entity_path("", &s.topic().name(), &field);
+            let (path, field) = path_and_field(scenario, s);
             let lines = series_style(&path, &field, None, "", &first_wheel, wheels);
             (path, lines)
         };
