@@ -8,11 +8,10 @@
 //! special file (`/dev/null`) is written directly.
 //!
 //! Determinism: the same calls give byte-identical files. Every timestamp is
-//! simulated time, attachments carry log/create time 0, and zstd always runs
-//! with exactly one worker thread: streaming multi-threaded zstd output is
-//! reproducible and independent of the worker count (but differs from the
-//! single-threaded mode, zstd issue #2238), so a thread count taken from the
-//! machine is never used. The worker moves compression off the solver's core.
+//! simulated time, attachments carry log/create time 0, and zstd runs in its
+//! single-threaded mode on the writer thread (never with a worker count
+//! taken from the machine: multi-threaded zstd output differs from the
+//! single-threaded mode, zstd issue #2238).
 //!
 //! Threads: the caller's thread only encodes each message (protobuf) into a
 //! batch buffer; a writer thread owned by the sink takes full batches over a
@@ -97,17 +96,49 @@ type McapWriter = Writer<BufWriter<SinkFile>>;
 /// usual; a special file written directly (`/dev/null`, a pipe) cannot, so
 /// the writer runs with seeking disabled and the position is counted here
 /// (the only "seeks" left are to where the stream already is).
+///
+/// A regular file also starts the kernel's write-back of what it holds every
+/// [`WRITEBACK_BYTES`], so that the sync before the final rename
+/// ([`OutputFile::commit`]) waits only for the last few megabytes instead of
+/// the whole recording (Example 1 at dt = 2e-6: 42 MB, 0.1 s of `fsync`).
 struct SinkFile {
     file: File,
     /// Bytes written so far, for a file that does not seek.
     written: Option<u64>,
+    /// Bytes written since write-back was last started (regular file).
+    unsynced: u64,
+}
+
+/// Bytes written to a regular file between two starts of write-back.
+const WRITEBACK_BYTES: u64 = 4 << 20;
+
+impl SinkFile {
+    /// Asks the kernel to start writing the file's dirty pages to disk, and
+    /// returns at once (`sync_file_range` with `SYNC_FILE_RANGE_WRITE` only).
+    /// Advisory: a file system that refuses it changes nothing, since
+    /// [`OutputFile::commit`]'s `fsync` is what makes the file durable.
+    fn start_writeback(&mut self) {
+        use std::os::fd::AsRawFd;
+        self.unsynced = 0;
+        // SAFETY: a plain system call on a descriptor this struct owns; it
+        // reads no memory of ours. Offset 0 and length 0 mean the whole file.
+        let _ = unsafe {
+            libc::sync_file_range(self.file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE)
+        };
+    }
 }
 
 impl std::io::Write for SinkFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let n = self.file.write(buf)?;
-        if let Some(w) = &mut self.written {
-            *w += n as u64;
+        match &mut self.written {
+            Some(w) => *w += n as u64,
+            None => {
+                self.unsynced += n as u64;
+                if self.unsynced >= WRITEBACK_BYTES {
+                    self.start_writeback();
+                }
+            }
         }
         Ok(n)
     }
@@ -293,6 +324,7 @@ impl McapSink {
         let file = SinkFile {
             file: output.try_clone()?,
             written: output.is_direct().then_some(0),
+            unsynced: 0,
         };
         let descriptors =
             DescriptorIndex::vbi().map_err(|source| RecordError::Descriptor { source })?;
@@ -300,14 +332,15 @@ impl McapSink {
             .compression(Some(Compression::Zstd))
             // Level 1: solver time series are dense doubles that compress
             // little better at higher levels, while level 3's compressor was
-            // a fifth of a recorded step's time.
-            // One zstd worker even though compression is already off the
-            // solver's thread: feeding zstd the mcap writer's small writes
-            // costs the writer thread less than compressing itself (measured
-            // on Example 1 at dt = 2e-6: writer thread 0.165 s + worker
-            // 0.115 s with one worker, 0.265 s on the writer with none).
+            // a fifth of a recorded step's time. (lz4 was measured too: no
+            // faster here, 0.737 s, and a 9 % larger file.)
             .compression_level(1)
-            .compression_threads(1)
+            // No zstd worker: the mcap writer feeds zstd one small write per
+            // record field, and in zstd's multi-threaded mode every such
+            // write takes the worker's mutex. Measured on Example 1 at
+            // dt = 2e-6 (`cargo bench --bench record_throughput`), whole
+            // process, best of 7: 1.095 s with one worker, 0.680 s without.
+            .compression_threads(0)
             .disable_seeking(output.is_direct())
             .library(format!(
                 "vbi/{} mcap-rust/{}",
