@@ -9,8 +9,15 @@
 //! 2. 200 runs on the three-span plate deck: bridge models built (once), and
 //!    the sweep's wall time against 200 separate `vbi run` processes.
 //!
-//! `cargo bench --bench sweep_throughput [-- --separate N]`
-//! (N separate processes actually timed, default 200).
+//! 3. The same 1,000 runs through the `vbi sweep` binary, in rounds that
+//!    interleave `--jobs 1`, `--jobs 2` and a control: two `--jobs 1`
+//!    sweeps in two processes at once. The control is the machine's own
+//!    two-core scaling (nothing is shared between the processes): if each
+//!    of the two is slower than a lone one, `--jobs 2` cannot reach 2× either.
+//!
+//! `cargo bench --bench sweep_throughput [-- --separate N] [--rounds R]`
+//! (N separate processes actually timed, default 200; R rounds of item 3,
+//! default 5).
 
 mod common;
 
@@ -77,6 +84,12 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(200);
+    let rounds: usize = common::args()
+        .into_iter()
+        .skip_while(|a| a != "--rounds")
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     let dir = std::env::temp_dir().join("vbi-sweep-throughput");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");
@@ -144,6 +157,8 @@ fn main() {
         100.0 * prep_cpu / stepping_cpu
     );
 
+    cli_scaling(&qc, &dir, rounds);
+
     // Bridge reuse on the three-span plate deck.
     let deck = manifest().join("configs/three-span-two-lane.toml");
     let ts = write(
@@ -207,4 +222,80 @@ fn main() {
         per * 200.0,
         per * 200.0 / t_sweep
     );
+}
+
+/// A `vbi sweep` process started on `sweep` into `out` with `--jobs jobs`.
+fn spawn_sweep(sweep: &Path, out: &Path, jobs: usize) -> std::process::Child {
+    let _ = std::fs::remove_dir_all(out);
+    std::process::Command::new(env!("CARGO_BIN_EXE_vbi"))
+        .arg("sweep")
+        .arg(sweep)
+        .arg("-o")
+        .arg(out)
+        .arg("--jobs")
+        .arg(jobs.to_string())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("vbi sweep starts")
+}
+
+/// Waits for a sweep process: (wall seconds since `started`, the "runs N s"
+/// phase it reports).
+fn wait_sweep(child: std::process::Child, started: Instant) -> (f64, f64) {
+    let out = child.wait_with_output().expect("vbi sweep ends");
+    let wall = started.elapsed().as_secs_f64();
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}");
+    let runs = text
+        .rsplit_once("runs ")
+        .and_then(|(_, r)| r.split_whitespace().next()?.parse().ok())
+        .unwrap_or(f64::NAN);
+    (wall, runs)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Item 3: `--jobs 2` against `--jobs 1` through the binary, with the
+/// machine's own two-process scaling as the control, `rounds` times.
+fn cli_scaling(sweep: &Path, dir: &Path, rounds: usize) {
+    let (mut speedups, mut run_speedups, mut control) = (Vec::new(), Vec::new(), Vec::new());
+    for round in 0..rounds {
+        let t = Instant::now();
+        let (w1, r1) = wait_sweep(spawn_sweep(sweep, &dir.join("cli1"), 1), t);
+        let t = Instant::now();
+        let (w2, r2) = wait_sweep(spawn_sweep(sweep, &dir.join("cli2"), 2), t);
+        let t = Instant::now();
+        let (a, b) = (
+            spawn_sweep(sweep, &dir.join("clia"), 1),
+            spawn_sweep(sweep, &dir.join("clib"), 1),
+        );
+        let ((wa, _), (wb, _)) = (wait_sweep(a, t), wait_sweep(b, t));
+        // Each of the pair against a lone process: 1.0 = no interference.
+        let slowdown = 0.5 * (wa + wb) / w1;
+        println!(
+            "CLI round {round}: --jobs 1 {w1:.3} s (runs {r1:.2} s), --jobs 2 {w2:.3} s (runs \
+             {r2:.2} s): {:.2}x (runs {:.2}x); two --jobs 1 processes at once {wa:.3} s and \
+             {wb:.3} s: each {slowdown:.2}x a lone one",
+            w1 / w2,
+            r1 / r2
+        );
+        speedups.push(w1 / w2);
+        run_speedups.push(r1 / r2);
+        control.push(slowdown);
+    }
+    if rounds > 0 {
+        let c = median(control);
+        println!(
+            "CLI median of {rounds} rounds: --jobs 2 / --jobs 1 {:.2}x whole process, {:.2}x the \
+             runs phase; two lone processes at once each {c:.2}x slower, so the machine itself \
+             gives two workers at most {:.2}x",
+            median(speedups),
+            median(run_speedups),
+            2.0 / c
+        );
+    }
 }
