@@ -61,6 +61,19 @@ fn process_cpu() -> f64 {
     }
 }
 
+/// CPU seconds of this process's finished and waited-for children (cutime +
+/// cstime from `/proc/self/stat`, clock ticks of 10 ms).
+fn children_cpu() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok());
+    match (tick(13), tick(14)) {
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => f64::NAN,
+    }
+}
+
 /// The sweep's outcome, wall seconds and process CPU seconds.
 fn run_sweep(path: &Path, out: &Path, jobs: usize) -> (vbi::sweep::SweepOutcome, f64, f64) {
     let _ = std::fs::remove_dir_all(out);
@@ -170,7 +183,7 @@ fn main() {
             deck.display()
         ),
     );
-    let (o, t_sweep, _) = run_sweep(&ts, &dir.join("ts"), 1);
+    let (o, t_sweep, cpu_sweep) = run_sweep(&ts, &dir.join("ts"), 1);
     println!(
         "three-span deck, 200 runs, --jobs 1: {t_sweep:.2} s, {} bridge model(s) built, {} failed",
         o.bridge_builds, o.failed
@@ -190,7 +203,7 @@ fn main() {
         return;
     }
     let sweep = Sweep::load(&ts).expect("sweep");
-    let t = Instant::now();
+    let (t, c) = (Instant::now(), children_cpu());
     let n = separate.min(200);
     if n == 0 {
         return;
@@ -215,12 +228,19 @@ fn main() {
         );
     }
     let per = t.elapsed().as_secs_f64() / n as f64;
+    let per_cpu = (children_cpu() - c) / n as f64;
     println!(
         "{n} separate `vbi run` processes (one after another): {:.3} s each, {:.2} s for 200 \
-         → the --jobs 1 sweep is {:.1}x faster",
+         → the --jobs 1 sweep is {:.1}x faster (--jobs 2: {:.1}x); CPU {:.3} s each, {:.1} s for \
+         200 against the --jobs 1 sweep's {:.1} s: {:.1}x",
         per,
         per * 200.0,
-        per * 200.0 / t_sweep
+        per * 200.0 / t_sweep,
+        per * 200.0 / t2,
+        per_cpu,
+        per_cpu * 200.0,
+        cpu_sweep,
+        per_cpu * 200.0 / cpu_sweep
     );
 }
 
