@@ -9,12 +9,12 @@
 
 use super::build::{check_non_negative, check_positive};
 use super::load::{nearest, ConfigError, LoadedConfig};
-use super::schema::Direction;
+use super::schema::{Direction, MOTION_KEYS};
 use super::vehicles::{vehicle_model, VEHICLE_TYPES};
 use crate::model::traffic::{
     Arrivals, GeneratedVehicle, GrossWeight, LaneSpec, MixEntry, Scalar, TrafficSpec,
 };
-use crate::model::vehicle::{ContactLaw, Vehicle};
+use crate::model::vehicle::{ContactLaw, ContactModel, Vehicle};
 use crate::solver::problem::VehicleRun;
 use serde::Deserialize;
 
@@ -154,6 +154,37 @@ fn scalar(
                 max: n.max,
             })
         }
+    }
+}
+
+/// The tyre law of a `[traffic.mix.vehicle]` template (`contact`, as under
+/// `[[vehicles]]`), taken out of `template`. The other motion keys are the
+/// traffic's own (lanes set speed, direction and place; arrivals the start)
+/// and are refused here with that fix.
+fn template_contact(
+    cfg: &LoadedConfig,
+    prefix: &str,
+    template: &mut toml::Table,
+) -> Result<ContactModel, ConfigError> {
+    for key in MOTION_KEYS {
+        if !matches!(key, "type" | "contact") && template.contains_key(key) {
+            return Err(cfg.key_error(
+                &format!("{prefix}.{key}"),
+                format!(
+                    "a traffic vehicle's `{key}` comes from the traffic: remove it here (each \
+                     [[traffic.lanes]] entry sets its vehicles' speed, direction and place)"
+                ),
+            ));
+        }
+    }
+    match template.remove("contact") {
+        None => Ok(ContactModel::Bilateral),
+        Some(toml::Value::String(s)) if s == "bilateral" => Ok(ContactModel::Bilateral),
+        Some(toml::Value::String(s)) if s == "unilateral" => Ok(ContactModel::Unilateral),
+        Some(other) => Err(cfg.key_error(
+            &format!("{prefix}.contact"),
+            format!("{other}: must be `bilateral` or `unilateral`"),
+        )),
     }
 }
 
@@ -325,7 +356,9 @@ pub(super) fn traffic(
                 format!("unknown vehicle type `{kind}`; did you mean `{hint}`?"),
             ));
         }
-        let model = vehicle_model(cfg, &vp, &kind, vt)?;
+        let contact = template_contact(cfg, &vp, &mut vt)?;
+        let mut model = vehicle_model(cfg, &vp, &kind, vt)?;
+        model.contact = contact;
         let own: f64 = model.static_wheel_loads().iter().sum();
         templates.push((model.kind.clone(), own));
         models.push(model);

@@ -25,6 +25,7 @@
 
 use crate::model::deck::Deck;
 use crate::model::traffic::{GeneratedVehicle, SharedDeck};
+use crate::solver::contact::ContactState;
 use crate::solver::problem::{Problem, Snapshot, VehicleRun};
 use crate::solver::uncoupled::{BridgeSubsystem, IterationStats, UncoupledStepper};
 use crate::solver::{SolverError, Stepper};
@@ -34,8 +35,10 @@ use std::sync::Arc;
 /// A stepper whose state can be carried over to another built on a problem
 /// with other vehicles: its time levels, each the bridge's own unknowns (r
 /// modal coordinates, or the FE dofs of `uncoupled-full`) and each
-/// vehicle's dofs in problem order, and any per-contact state (the
-/// uncoupled iteration's converged forces).
+/// vehicle's dofs in problem order, any per-contact vectors (the uncoupled
+/// iteration's converged forces, the implicit step's held compressions),
+/// and the unilateral contact state (which
+/// wheels are in the air, and their free ends).
 pub trait Resumable: Stepper {
     /// Length of a level's bridge part.
     fn bridge_len(&self) -> usize;
@@ -51,6 +54,8 @@ pub trait Resumable: Stepper {
     fn contact_level_mut(&mut self, _i: usize) -> &mut [f64] {
         &mut []
     }
+    /// The unilateral contact state (contacts in problem order).
+    fn contact_state_mut(&mut self) -> &mut ContactState;
 }
 
 impl Resumable for crate::solver::coupled::CoupledStepper<'_> {
@@ -65,6 +70,9 @@ impl Resumable for crate::solver::coupled::CoupledStepper<'_> {
         let (prev, curr) = self.levels_mut();
         let level = if i == 0 { prev } else { curr };
         level.split_at_mut(r)
+    }
+    fn contact_state_mut(&mut self) -> &mut ContactState {
+        self.contact_state_mut()
     }
 }
 
@@ -86,6 +94,15 @@ impl Resumable for crate::solver::implicit::ImplicitStepper<'_> {
         };
         level.split_at_mut(r)
     }
+    fn contact_level_count(&self) -> usize {
+        1
+    }
+    fn contact_level_mut(&mut self, _i: usize) -> &mut [f64] {
+        self.held_compression_mut()
+    }
+    fn contact_state_mut(&mut self) -> &mut ContactState {
+        self.contact_state_mut()
+    }
 }
 
 impl<B: BridgeSubsystem> Resumable for UncoupledStepper<'_, B> {
@@ -103,6 +120,9 @@ impl<B: BridgeSubsystem> Resumable for UncoupledStepper<'_, B> {
     }
     fn contact_level_mut(&mut self, _i: usize) -> &mut [f64] {
         self.forces_mut()
+    }
+    fn contact_state_mut(&mut self) -> &mut ContactState {
+        self.contact_state_mut()
     }
 }
 
@@ -402,6 +422,10 @@ pub fn step_active(
 struct Carried {
     levels: Vec<(Vec<f64>, Vec<f64>)>,
     contact_levels: Vec<Vec<f64>>,
+    /// Per contact of the old set: in touch with the road, free-end
+    /// compression (see [`ContactState::carried_mut`]).
+    in_touch: Vec<bool>,
+    free_end: Vec<f64>,
     /// Per vehicle of the old / new set: (first dof, first contact).
     old: Vec<(usize, usize)>,
     new: Vec<(usize, usize)>,
@@ -425,6 +449,8 @@ impl Carried {
             contact_levels: (0..MOST_LEVELS)
                 .map(|_| Vec::with_capacity(contacts))
                 .collect(),
+            in_touch: Vec::with_capacity(contacts),
+            free_end: Vec::with_capacity(contacts),
             old: Vec::with_capacity(most),
             new: Vec::with_capacity(most),
         }
@@ -445,6 +471,11 @@ impl Carried {
             out.clear();
             out.extend_from_slice(stepper.contact_level_mut(l));
         }
+        let (in_touch, free_end) = stepper.contact_state_mut().carried_mut();
+        self.in_touch.clear();
+        self.in_touch.extend_from_slice(in_touch);
+        self.free_end.clear();
+        self.free_end.extend_from_slice(free_end);
     }
 
     /// Copies the carried levels into a new stepper of the same method: the
@@ -491,6 +522,17 @@ impl Carried {
                     let (o, n) = (self.old[p].1, self.new[j].1);
                     to[n..n + nc].copy_from_slice(&from[o..o + nc]);
                 }
+            }
+        }
+        // A vehicle that stays keeps its wheels' contact state; one that
+        // joins starts with every wheel on the road.
+        let (in_touch, free_end) = stepper.contact_state_mut().carried_mut();
+        for (j, &i) in active.iter().enumerate() {
+            if let Ok(p) = previous.binary_search(&i) {
+                let nc = wheels[i].len();
+                let (o, n) = (self.old[p].1, self.new[j].1);
+                in_touch[n..n + nc].copy_from_slice(&self.in_touch[o..o + nc]);
+                free_end[n..n + nc].copy_from_slice(&self.free_end[o..o + nc]);
             }
         }
     }

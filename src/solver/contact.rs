@@ -189,6 +189,14 @@ impl ContactState {
         changed
     }
 
+    /// Per contact: whether it touches the road, and a separated tyre's
+    /// free-end compression e [m]: the state a stepper built for another set
+    /// of vehicles takes over ([`crate::solver::active`]), so that a wheel in
+    /// the air at a join or leave stays in the air.
+    pub(crate) fn carried_mut(&mut self) -> (&mut [bool], &mut [f64]) {
+        (&mut self.active, &mut self.free_end)
+    }
+
     /// Separates unilateral contact `ci` at once with its free end at the
     /// unloaded length (a wheel released above the road).
     pub fn separate(&mut self, ci: usize) {

@@ -370,6 +370,11 @@ impl<'a> CoupledStepper<'a> {
         (&mut self.d_prev, &mut self.d_curr)
     }
 
+    /// The unilateral contact state, carried with the levels.
+    pub(crate) fn contact_state_mut(&mut self) -> &mut ContactState {
+        &mut self.contact
+    }
+
     /// Advances δ from tₙ to tₙ₊₁ and fills [`Self::snapshot`] with the complete
     /// state at tₙ (whose central-difference velocity needs δₙ₊₁). Allocates nothing.
     pub fn step(&mut self) {

@@ -279,6 +279,148 @@ fn active_set_matches_every_vehicle_kept_active() {
     }
 }
 
+/// Example 1's bridge and rigid bar as a traffic with unilateral tyres: the
+/// bars' wheels hop off the deck and land again while other bars join and
+/// leave. At every step the active-set run's contact state (which wheels
+/// touch, each airborne tyre's gap), wheel forces and midspan equal keeping
+/// every bar active, so a wheel in the air at a join or leave stays in the
+/// air with its free end where it was (the contact state is carried with
+/// the levels). The deck is smooth, so the bars off it stand in equilibrium
+/// in the all-active run.
+///
+/// The direct methods agree to round-off over the whole run. The iterative
+/// ones differ from the start by what their tolerance leaves (the two runs
+/// iterate on different sets), and a grazing landing some steps later can
+/// then fall one step apart: they are compared up to the first such flip,
+/// which must not be at a join or leave.
+#[test]
+fn active_set_carries_wheels_in_the_air_across_joins_and_leaves() {
+    let dir = common::scratch("traffic_flow_unilateral");
+    for method in METHODS {
+        let iterative = method.starts_with("uncoupled");
+        // 1e-11 is below what the iteration reaches on these stiff tyres.
+        let tol = if iterative { "tol = 1.0e-10\n" } else { "" };
+        let text = format!(
+            "[bridge]\ntype = \"beam\"\nspans = [1.1938]\nelements_per_span = 20\n\
+             supports = [\"pinned\", \"roller\"]\nmodes = 10\nE = 10.48e10\nI = 0.9448e-8\n\
+             A = 0.51e-2\nrho = 2.9602e3\n\
+             [solver]\nmethod = \"{method}\"\ndt = 2.0e-5\ntail = 0.05\n{tol}\
+             [traffic]\nduration = 0.9\nseed = 3\nsettling = 0.3\n\
+             [[traffic.lanes]]\nflow = 20000.0\nmin_gap = 0.08\nspeed = 10.66\n\
+             [[traffic.mix]]\n[traffic.mix.vehicle]\ntype = \"rigid-bar\"\n\
+             contact = \"unilateral\"\nmass = 5.40247\ninertia = 0.56825\nk1 = 2.164e8\n\
+             k2 = 1.803e8\nc1 = 6.0e3\nc2 = 5.0e3\na1 = 0.348\na2 = 0.371\n"
+        );
+        let sc = build(&dir, "hopping-bars.toml", &text);
+        let traffic = sc.model.traffic.as_ref().expect("traffic");
+        let n = traffic.generated.len();
+        let mut events: Vec<u64> = (0..n)
+            .flat_map(|i| [traffic.join_step(i, sc.dt), traffic.leave_step(i, sc.dt)])
+            .collect();
+        events.sort_unstable();
+        let mut first_wheel = vec![0];
+        for run in &sc.model.problem.traffic {
+            first_wheel.push(first_wheel.last().unwrap() + run.vehicle.contacts.len());
+        }
+        let mut all = vbi::run::stepper_for(&sc).expect("all-active stepper");
+        let builder: &vbi::solver::active::BuildStepper<'_> =
+            &|p, k| vbi::run::active_stepper(&sc, p, k);
+        let mut midspan = (0.0f64, 0.0f64);
+        let mut gap = (0.0f64, 0.0f64);
+        let mut force = (0.0f64, 0.0f64);
+        let (mut airborne_steps, mut compared) = (0u64, 0u64);
+        let mut flip = None;
+        // Joins and leaves at which a wheel of an active bar was in the air.
+        let mut events_in_the_air = 0;
+        vbi::solver::active::step_active(
+            &sc.model.problem,
+            traffic,
+            sc.dt,
+            sc.steps,
+            builder,
+            &mut |view| {
+                all.advance().expect("all-active step");
+                let (a, b) = (view.full, all.snapshot());
+                // The active bars' wheels (the others are off the deck).
+                let wheels = || {
+                    view.vehicles
+                        .iter()
+                        .flat_map(|&i| first_wheel[i]..first_wheel[i + 1])
+                };
+                if let Some(c) = wheels().find(|&c| a.in_contact[c] != b.in_contact[c]) {
+                    flip = Some((view.step, c));
+                    return ControlFlow::Break(());
+                }
+                let mut any_in_air = false;
+                for c in wheels() {
+                    any_in_air |= !b.in_contact[c];
+                    gap.0 = gap.0.max((a.gap[c] - b.gap[c]).abs());
+                    gap.1 = gap.1.max(b.gap[c]);
+                    force.0 = force.0.max((a.contact_force[c] - b.contact_force[c]).abs());
+                    force.1 = force.1.max(b.contact_force[c].abs());
+                }
+                compared += 1;
+                airborne_steps += u64::from(any_in_air);
+                if any_in_air && events.binary_search(&view.step).is_ok() {
+                    events_in_the_air += 1;
+                }
+                let (v, w) = (sc.model.probe.dynamic(b).0, sc.model.probe.dynamic(a).0);
+                midspan.0 = midspan.0.max((v - w).abs());
+                midspan.1 = midspan.1.max(v.abs());
+                ControlFlow::Continue(())
+            },
+        )
+        .expect("active-set run");
+        println!(
+            "{method}: {n} bars, at most {} at once; {compared} of {} steps compared, a wheel \
+             in the air at {airborne_steps} of them and at {events_in_the_air} joins or leaves \
+             ({flip:?} first differs); active vs all-active: midspan {:.3e} of {:.3e} m, gap \
+             {:.3e} of {:.3e} m, wheel force {:.3e} of {:.3e} N",
+            traffic.max_active(sc.dt),
+            sc.steps + 1,
+            midspan.0,
+            midspan.1,
+            gap.0,
+            gap.1,
+            force.0,
+            force.1,
+        );
+        assert!(
+            events_in_the_air >= 2,
+            "{method}: {events_in_the_air} joins or leaves with a wheel in the air"
+        );
+        assert!(gap.1 > 1e-5, "{method}: no tyre lifted off");
+        if iterative {
+            let (k, _) = flip.unwrap_or((u64::MAX, 0));
+            let near = events.iter().any(|&e| k >= e && k <= e + 2);
+            assert!(
+                !near,
+                "{method}: the contact state differs at {k}, by a join or leave"
+            );
+            // What the tolerance leaves, grown through the bounces before
+            // the flip (measured: 1e-5 of the midspan, 2e-3 of the largest
+            // gap, 1e-2 of the largest wheel force).
+            assert!(
+                midspan.0 <= 1e-4 * midspan.1,
+                "{method}: midspan {midspan:?}"
+            );
+            assert!(gap.0 <= 1e-2 * gap.1, "{method}: gap {gap:?}");
+            assert!(force.0 <= 3e-2 * force.1, "{method}: force {force:?}");
+        } else {
+            assert_eq!(
+                flip, None,
+                "{method}: the contact state differs (step, contact)"
+            );
+            assert!(
+                midspan.0 <= 1e-12 * midspan.1,
+                "{method}: midspan {midspan:?}"
+            );
+            assert!(gap.0 <= 1e-15, "{method}: gap {gap:?}");
+            assert!(force.0 <= 1e-12 * force.1, "{method}: force {force:?}");
+        }
+    }
+}
+
 /// Steps between joins and leaves allocate nothing, for every method; a
 /// join or leave still builds a stepper for the new set, and the test
 /// prints what that allocates.
@@ -376,6 +518,16 @@ fn bad_traffic_input_names_the_key() {
             "weight",
             format!("[traffic]\nduration = 10.0\n{lane}[[traffic.mix]]\ngross_weight = -1.0\n[traffic.mix.vehicle]\n{TRUCK_KEYS}"),
             "traffic.mix.0.gross_weight", "> 0",
+        ),
+        (
+            "contact",
+            format!("[traffic]\nduration = 10.0\n{lane}[[traffic.mix]]\n[traffic.mix.vehicle]\ncontact = \"sticky\"\n{TRUCK_KEYS}"),
+            "traffic.mix.0.vehicle.contact", "`bilateral` or `unilateral`",
+        ),
+        (
+            "motion",
+            format!("[traffic]\nduration = 10.0\n{lane}[[traffic.mix]]\n[traffic.mix.vehicle]\nspeed = 20.0\n{TRUCK_KEYS}"),
+            "traffic.mix.0.vehicle.speed", "[[traffic.lanes]] entry sets",
         ),
         (
             "huge",

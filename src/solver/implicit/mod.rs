@@ -557,6 +557,18 @@ impl<'a> ImplicitStepper<'a> {
         [&mut self.d, &mut self.v, &mut self.a, &mut self.n_prev]
     }
 
+    /// The unilateral contact state, carried with the levels.
+    pub(crate) fn contact_state_mut(&mut self) -> &mut ContactState {
+        &mut self.contact
+    }
+
+    /// Per contact: the compression δ of the state held, which the next
+    /// step's contact decisions start from (carried with the levels: a new
+    /// stepper computes it from its own initial state).
+    pub(crate) fn held_compression_mut(&mut self) -> &mut [f64] {
+        &mut self.compression_held
+    }
+
     /// The first call hands out the initial state (t = 0); every later call
     /// advances from tₙ to tₙ₊₁ and fills [`Self::snapshot`] with the state at
     /// tₙ₊₁. Allocates nothing. Panics where [`Self::try_step`] fails (only

@@ -293,6 +293,11 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         &mut self.force
     }
 
+    /// The unilateral contact state, carried with the levels.
+    pub(crate) fn contact_state_mut(&mut self) -> &mut ContactState {
+        &mut self.contact
+    }
+
     /// Contact positions, deck interpolation and roughness at time t \[s\].
     fn update_contacts(&mut self, t: f64) {
         for (ci, c) in self.contacts.iter().enumerate() {
