@@ -36,7 +36,8 @@ use std::sync::Arc;
 /// with other vehicles: its time levels, each the bridge's own unknowns (r
 /// modal coordinates, or the FE dofs of `uncoupled-full`) and each
 /// vehicle's dofs in problem order, any per-contact vectors (the uncoupled
-/// iteration's converged forces, the implicit step's held compressions),
+/// iteration's converged forces, the held compressions the contact
+/// decisions start from),
 /// and the unilateral contact state (which
 /// wheels are in the air, and their free ends).
 pub trait Resumable: Stepper {
@@ -116,10 +117,14 @@ impl<B: BridgeSubsystem> Resumable for UncoupledStepper<'_, B> {
         self.levels_mut(i)
     }
     fn contact_level_count(&self) -> usize {
-        1
+        2
     }
-    fn contact_level_mut(&mut self, _i: usize) -> &mut [f64] {
-        self.forces_mut()
+    fn contact_level_mut(&mut self, i: usize) -> &mut [f64] {
+        if i == 0 {
+            self.forces_mut()
+        } else {
+            self.held_compression_mut()
+        }
     }
     fn contact_state_mut(&mut self) -> &mut ContactState {
         self.contact_state_mut()

@@ -298,6 +298,13 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
         &mut self.contact
     }
 
+    /// Per contact: the compression δ of the state held, which the next
+    /// step's contact decisions start from (carried with the levels: a new
+    /// stepper computes it from its own initial state).
+    pub(crate) fn held_compression_mut(&mut self) -> &mut [f64] {
+        &mut self.compression_held
+    }
+
     /// Contact positions, deck interpolation and roughness at time t \[s\].
     fn update_contacts(&mut self, t: f64) {
         for (ci, c) in self.contacts.iter().enumerate() {
