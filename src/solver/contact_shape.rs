@@ -126,25 +126,38 @@ impl ContactShapes {
     }
 
     /// Contracts `self.segment` with Φ into contact `ci`'s coefficient block:
-    /// c_p = Σ_k coef_k,p Φ[dof_k], e_p = (p + 1) c_(p+1) / h.
+    /// c_p = Σ_k coef_k,p Φ[dof_k], e_p = (p + 1) c_(p+1) / h. One pass
+    /// over each dof's Φ row feeds all four c_p (the sums keep their order
+    /// over k). On a fine mesh at a large step a contact enters an element
+    /// on most steps, and this was then a third of the implicit step.
     fn load_segment(&mut self, problem: &Problem, ci: usize) {
         let r = self.r;
         let seg = &self.segment;
         let blk = &mut self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
-        blk.fill(0.0);
+        let (c, e) = blk.split_at_mut(4 * r);
+        c.fill(0.0);
+        let (c0, c) = c.split_at_mut(r);
+        let (c1, c) = c.split_at_mut(r);
+        let (c2, c3) = c.split_at_mut(r);
         for k in 0..seg.len {
-            let row = problem.modal.phi_row(seg.dof[k]);
-            for (p, &cp) in seg.coef[k].iter().enumerate() {
-                for (b, &phi) in blk[p * r..(p + 1) * r].iter_mut().zip(row) {
-                    *b += cp * phi;
-                }
+            let row = &problem.modal.phi_row(seg.dof[k])[..r];
+            let [a0, a1, a2, a3] = seg.coef[k];
+            let coefs = c0
+                .iter_mut()
+                .zip(c1.iter_mut())
+                .zip(c2.iter_mut().zip(c3.iter_mut()));
+            for (((b0, b1), (b2, b3)), &phi) in coefs.zip(row) {
+                *b0 += a0 * phi;
+                *b1 += a1 * phi;
+                *b2 += a2 * phi;
+                *b3 += a3 * phi;
             }
         }
         let inv_h = 1.0 / seg.h;
-        for p in 0..3 {
+        for (p, (ep, cp)) in e.chunks_exact_mut(r).zip([&*c1, &*c2, &*c3]).enumerate() {
             let scale = (p + 1) as f64 * inv_h;
-            for j in 0..r {
-                blk[(4 + p) * r + j] = scale * blk[(p + 1) * r + j];
+            for (d, &v) in ep.iter_mut().zip(cp) {
+                *d = scale * v;
             }
         }
         self.segments[ci] = SegmentCache {
