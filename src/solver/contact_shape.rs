@@ -5,7 +5,10 @@
 //! entering an element the segment's cubics are contracted with Φ once into
 //! seven r-vectors (ψ's coefficients of ξ⁰…ξ³ and ∂ψ/∂x's of ξ⁰…ξ²), so a
 //! step costs two Horner evaluations per mode instead of a sum over the
-//! element's dofs (16 for a plate). Decks without segments are sampled by
+//! element's dofs (16 for a plate). A contact that enters another element
+//! on two updates in a row (a large step on a fine mesh) would use each
+//! contraction once: its ψ then comes straight from the segment (a sum over
+//! the element's dofs) until it stays in one element. Decks without segments are sampled by
 //! [`crate::model::deck::Deck::shape_at_into`] on every step.
 //!
 //! Not for: the roughness under the wheels or the contact forces.
@@ -16,10 +19,15 @@ use crate::solver::problem::Problem;
 /// Which element's segment a contact's cached ψ polynomials hold.
 #[derive(Clone, Copy, Debug)]
 struct SegmentCache {
-    /// x-range [m] the coefficients hold for; empty (lo > hi) when none.
+    /// x-range [m] of the element; empty (lo > hi) when none.
     lo: f64,
     hi: f64,
     inv_h: f64,
+    /// Whether the coefficients hold this element (not when ψ was
+    /// evaluated straight from the segment).
+    loaded: bool,
+    /// Whether the last update of this contact entered another element.
+    entered: bool,
 }
 
 impl SegmentCache {
@@ -27,6 +35,8 @@ impl SegmentCache {
         lo: f64::INFINITY,
         hi: f64::NEG_INFINITY,
         inv_h: 0.0,
+        loaded: false,
+        entered: false,
     };
 }
 
@@ -81,14 +91,23 @@ impl ContactShapes {
     pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64) -> bool {
         let r = self.r;
         let cache = self.segments[ci];
-        if !(x >= cache.lo && x <= cache.hi) {
+        let inside = x >= cache.lo && x <= cache.hi;
+        if !inside || !cache.loaded {
             let hit = if self.use_segments {
                 problem.deck.line_segment_into(x, y, &mut self.segment)
             } else {
                 None
             };
             match hit {
-                Some(true) => self.load_segment(problem, ci),
+                // A contact that crosses an element per step (a large step
+                // on a fine mesh) would use each element's coefficients
+                // once: evaluate ψ from the segment instead, until it stays
+                // in one element for two updates.
+                Some(true) if !inside && cache.entered => {
+                    self.eval_segment(problem, ci, x);
+                    return true;
+                }
+                Some(true) => self.load_segment(problem, ci, !inside),
                 Some(false) => {
                     self.segments[ci] = SegmentCache::NONE;
                     self.psi[ci * r..(ci + 1) * r].fill(0.0);
@@ -106,6 +125,9 @@ impl ContactShapes {
                     return on;
                 }
             }
+        }
+        if inside {
+            self.segments[ci].entered = false;
         }
         let cache = self.segments[ci];
         let xi = (x - cache.lo) * cache.inv_h;
@@ -130,7 +152,7 @@ impl ContactShapes {
     /// over each dof's Φ row feeds all four c_p (the sums keep their order
     /// over k). On a fine mesh at a large step a contact enters an element
     /// on most steps, and this was then a third of the implicit step.
-    fn load_segment(&mut self, problem: &Problem, ci: usize) {
+    fn load_segment(&mut self, problem: &Problem, ci: usize, entered: bool) {
         let r = self.r;
         let seg = &self.segment;
         let blk = &mut self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
@@ -164,6 +186,89 @@ impl ContactShapes {
             lo: seg.x0,
             hi: seg.x0 + seg.h,
             inv_h,
+            loaded: true,
+            entered,
         };
+    }
+
+    /// ψ and ∂ψ/∂x of contact `ci` at `x` straight from `self.segment`
+    /// (each dof's cubic at ξ times its row of Φ), without loading the
+    /// coefficients; the next update inside the element loads them.
+    fn eval_segment(&mut self, problem: &Problem, ci: usize, x: f64) {
+        let r = self.r;
+        let seg = &self.segment;
+        let inv_h = 1.0 / seg.h;
+        let xi = (x - seg.x0) * inv_h;
+        let psi = &mut self.psi[ci * r..(ci + 1) * r];
+        let dpsi = &mut self.dpsi[ci * r..(ci + 1) * r];
+        psi.fill(0.0);
+        dpsi.fill(0.0);
+        for k in 0..seg.len {
+            let [a0, a1, a2, a3] = seg.coef[k];
+            let n = a0 + xi * (a1 + xi * (a2 + xi * a3));
+            let dn = (a1 + xi * (2.0 * a2 + xi * (3.0 * a3))) * inv_h;
+            let row = &problem.modal.phi_row(seg.dof[k])[..r];
+            for ((p, d), &phi) in psi.iter_mut().zip(dpsi.iter_mut()).zip(row) {
+                *p += n * phi;
+                *d += dn * phi;
+            }
+        }
+        self.segments[ci] = SegmentCache {
+            lo: seg.x0,
+            hi: seg.x0 + seg.h,
+            inv_h,
+            loaded: false,
+            entered: true,
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ContactShapes;
+    use crate::solver::simd::testing::scenario;
+
+    /// On the 200-element two-span beam (0.3 m elements), a contact that
+    /// jumps 0.41 m per update takes ψ straight from the segment from its
+    /// second update on, and one that then stays in an element loads the
+    /// coefficients again; both give the ψ and ∂ψ/∂x of a fresh cache (which
+    /// always contracts) to rounding.
+    #[test]
+    fn a_contact_crossing_an_element_per_update_skips_the_contraction() {
+        let sc = scenario("two-span-200.toml", &[]);
+        let problem = &sc.model.problem;
+        let r = problem.mode_count();
+        let mut moving = ContactShapes::new(r, 1);
+        let (mut direct, mut loaded) = (0, 0);
+        let mut x = 0.05;
+        for step in 0..140 {
+            // Jumps, then a stretch of small moves inside elements.
+            x += if (60..80).contains(&step) { 0.01 } else { 0.41 };
+            if x > 59.9 {
+                break;
+            }
+            assert!(moving.update(problem, 0, x, 0.0));
+            if moving.segments[0].loaded {
+                loaded += 1;
+            } else {
+                direct += 1;
+            }
+            let mut fresh = ContactShapes::new(r, 1);
+            assert!(fresh.update(problem, 0, x, 0.0));
+            assert!(fresh.segments[0].loaded);
+            let scale = fresh.psi(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let dscale = fresh.dpsi(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for j in 0..r {
+                let (a, b) = (moving.psi(0)[j], fresh.psi(0)[j]);
+                assert!((a - b).abs() <= 1e-13 * scale, "x = {x}: ψ[{j}] {a} vs {b}");
+                let (a, b) = (moving.dpsi(0)[j], fresh.dpsi(0)[j]);
+                assert!(
+                    (a - b).abs() <= 1e-13 * dscale,
+                    "x = {x}: ∂ψ[{j}] {a} vs {b}"
+                );
+            }
+        }
+        assert!(direct > 100, "{direct} straight from the segment");
+        assert!(loaded >= 15, "{loaded} from loaded coefficients");
     }
 }
