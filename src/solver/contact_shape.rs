@@ -5,10 +5,10 @@
 //! entering an element the segment's cubics are contracted with Φ once into
 //! seven r-vectors (ψ's coefficients of ξ⁰…ξ³ and ∂ψ/∂x's of ξ⁰…ξ²), so a
 //! step costs two Horner evaluations per mode instead of a sum over the
-//! element's dofs (16 for a plate). A contact that enters another element
-//! on two updates in a row (a large step on a fine mesh) would use each
-//! contraction once: its ψ then comes straight from the segment (a sum over
-//! the element's dofs) until it stays in one element. Decks without segments are sampled by
+//! element's dofs (16 for a plate). In an element shorter than what the
+//! contact travels in two updates (a large step on a fine mesh) the
+//! contraction would serve one step: ψ then comes straight from the segment
+//! (a sum over the element's dofs). Decks without segments are sampled by
 //! [`crate::model::deck::Deck::shape_at_into`] on every step.
 //!
 //! Not for: the roughness under the wheels or the contact forces.
@@ -26,8 +26,6 @@ struct SegmentCache {
     /// Whether the coefficients hold this element (not when ψ was
     /// evaluated straight from the segment).
     loaded: bool,
-    /// Whether the last update of this contact entered another element.
-    entered: bool,
 }
 
 impl SegmentCache {
@@ -36,7 +34,6 @@ impl SegmentCache {
         hi: f64::NEG_INFINITY,
         inv_h: 0.0,
         loaded: false,
-        entered: false,
     };
 }
 
@@ -86,9 +83,9 @@ impl ContactShapes {
 
     /// ψ and ∂ψ/∂x of contact `ci` at (x, y), from its cached segment
     /// (refreshed on entering another element); whether the point is on the
-    /// deck.
+    /// deck. `travel` [m] is how far the contact moves per update.
     #[inline(always)]
-    pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64) -> bool {
+    pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64, travel: f64) -> bool {
         let r = self.r;
         let cache = self.segments[ci];
         let inside = x >= cache.lo && x <= cache.hi;
@@ -99,15 +96,19 @@ impl ContactShapes {
                 None
             };
             match hit {
-                // A contact that crosses an element per step (a large step
-                // on a fine mesh) would use each element's coefficients
-                // once: evaluate ψ from the segment instead, until it stays
-                // in one element for two updates.
-                Some(true) if !inside && cache.entered => {
+                // An element the contact was not in one update ago and
+                // will have left by the next (a large step on a fine mesh)
+                // would use its coefficients once: evaluate ψ from the
+                // segment instead. The rule depends on x alone, so a
+                // stepper rebuilt mid-run decides as the old one would.
+                Some(true)
+                    if x - travel < self.segment.x0
+                        && x + travel > self.segment.x0 + self.segment.h =>
+                {
                     self.eval_segment(problem, ci, x);
                     return true;
                 }
-                Some(true) => self.load_segment(problem, ci, !inside),
+                Some(true) => self.load_segment(problem, ci),
                 Some(false) => {
                     self.segments[ci] = SegmentCache::NONE;
                     self.psi[ci * r..(ci + 1) * r].fill(0.0);
@@ -125,9 +126,6 @@ impl ContactShapes {
                     return on;
                 }
             }
-        }
-        if inside {
-            self.segments[ci].entered = false;
         }
         let cache = self.segments[ci];
         let xi = (x - cache.lo) * cache.inv_h;
@@ -152,7 +150,7 @@ impl ContactShapes {
     /// over each dof's Φ row feeds all four c_p (the sums keep their order
     /// over k). On a fine mesh at a large step a contact enters an element
     /// on most steps, and this was then a third of the implicit step.
-    fn load_segment(&mut self, problem: &Problem, ci: usize, entered: bool) {
+    fn load_segment(&mut self, problem: &Problem, ci: usize) {
         let r = self.r;
         let seg = &self.segment;
         let blk = &mut self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
@@ -187,7 +185,6 @@ impl ContactShapes {
             hi: seg.x0 + seg.h,
             inv_h,
             loaded: true,
-            entered,
         };
     }
 
@@ -218,7 +215,6 @@ impl ContactShapes {
             hi: seg.x0 + seg.h,
             inv_h,
             loaded: false,
-            entered: true,
         };
     }
 }
@@ -229,10 +225,11 @@ mod tests {
     use crate::solver::simd::testing::scenario;
 
     /// On the 200-element two-span beam (0.3 m elements), a contact that
-    /// jumps 0.41 m per update takes ψ straight from the segment from its
-    /// second update on, and one that then stays in an element loads the
-    /// coefficients again; both give the ψ and ∂ψ/∂x of a fresh cache (which
-    /// always contracts) to rounding.
+    /// moves 0.41 m per update takes ψ straight from the segment, and one
+    /// that moves 0.01 m contracts each element once; both give the ψ and
+    /// ∂ψ/∂x of a contraction to rounding, and a cache built afresh at any
+    /// update gives the same bits as the one carried along (what a traffic's
+    /// rebuilt stepper relies on).
     #[test]
     fn a_contact_crossing_an_element_per_update_skips_the_contraction() {
         let sc = scenario("two-span-200.toml", &[]);
@@ -243,32 +240,38 @@ mod tests {
         let mut x = 0.05;
         for step in 0..140 {
             // Jumps, then a stretch of small moves inside elements.
-            x += if (60..80).contains(&step) { 0.01 } else { 0.41 };
-            if x > 59.9 {
-                break;
-            }
-            assert!(moving.update(problem, 0, x, 0.0));
+            let travel = if (60..80).contains(&step) { 0.01 } else { 0.41 };
+            x += travel;
+            assert!(moving.update(problem, 0, x, 0.0, travel));
             if moving.segments[0].loaded {
                 loaded += 1;
             } else {
                 direct += 1;
             }
-            let mut fresh = ContactShapes::new(r, 1);
-            assert!(fresh.update(problem, 0, x, 0.0));
-            assert!(fresh.segments[0].loaded);
-            let scale = fresh.psi(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let dscale = fresh.dpsi(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let mut rebuilt = ContactShapes::new(r, 1);
+            assert!(rebuilt.update(problem, 0, x, 0.0, travel));
+            assert_eq!(rebuilt.psi(0), moving.psi(0), "x = {x}: ψ of a new cache");
+            assert_eq!(
+                rebuilt.dpsi(0),
+                moving.dpsi(0),
+                "x = {x}: ∂ψ of a new cache"
+            );
+            let mut contracted = ContactShapes::new(r, 1);
+            assert!(contracted.update(problem, 0, x, 0.0, 0.0));
+            assert!(contracted.segments[0].loaded);
+            let max = |v: &[f64]| v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let (scale, dscale) = (max(contracted.psi(0)), max(contracted.dpsi(0)));
             for j in 0..r {
-                let (a, b) = (moving.psi(0)[j], fresh.psi(0)[j]);
+                let (a, b) = (moving.psi(0)[j], contracted.psi(0)[j]);
                 assert!((a - b).abs() <= 1e-13 * scale, "x = {x}: ψ[{j}] {a} vs {b}");
-                let (a, b) = (moving.dpsi(0)[j], fresh.dpsi(0)[j]);
+                let (a, b) = (moving.dpsi(0)[j], contracted.dpsi(0)[j]);
                 assert!(
                     (a - b).abs() <= 1e-13 * dscale,
                     "x = {x}: ∂ψ[{j}] {a} vs {b}"
                 );
             }
         }
-        assert!(direct > 100, "{direct} straight from the segment");
-        assert!(loaded >= 15, "{loaded} from loaded coefficients");
+        assert!(direct >= 110, "{direct} straight from the segment");
+        assert!(loaded >= 15, "{loaded} from contracted coefficients");
     }
 }

@@ -328,7 +328,9 @@ impl<'a> CoupledStepper<'a> {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = self.contact_y[ci];
-            let on = self.shapes.update(problem, ci, x, y);
+            let on = self
+                .shapes
+                .update(problem, ci, x, y, run.velocity.abs() * self.dt);
             let (rough, slope) = problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
