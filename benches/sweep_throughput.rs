@@ -46,32 +46,31 @@ fn thread_cpu() -> f64 {
         .map_or(f64::NAN, |ns| ns * 1e-9)
 }
 
-/// CPU seconds of the whole process, its finished threads included (user +
-/// system from `/proc/self/stat`, in clock ticks of 10 ms).
-fn process_cpu() -> f64 {
+/// The sum of two clock-tick fields of `/proc/self/stat` [s] (ticks of
+/// 10 ms), counted after the command's closing parenthesis: 11 and 12 are
+/// utime and stime (the 14th and 15th of the whole line), 13 and 14 cutime
+/// and cstime.
+fn stat_seconds(first: usize) -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command's closing parenthesis; utime and stime are
-    // the 14th and 15th of the whole line.
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
     let f: Vec<&str> = rest.split_whitespace().collect();
     let tick = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok());
-    match (tick(11), tick(12)) {
+    match (tick(first), tick(first + 1)) {
         (Some(u), Some(s)) => (u + s) / 100.0,
         _ => f64::NAN,
     }
 }
 
+/// CPU seconds of the whole process, its finished threads included (user +
+/// system).
+fn process_cpu() -> f64 {
+    stat_seconds(11)
+}
+
 /// CPU seconds of this process's finished and waited-for children (cutime +
-/// cstime from `/proc/self/stat`, clock ticks of 10 ms).
+/// cstime).
 fn children_cpu() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let tick = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok());
-    match (tick(13), tick(14)) {
-        (Some(u), Some(s)) => (u + s) / 100.0,
-        _ => f64::NAN,
-    }
+    stat_seconds(13)
 }
 
 /// The sweep's outcome, wall seconds and process CPU seconds.
@@ -90,19 +89,19 @@ fn run_sweep(path: &Path, out: &Path, jobs: usize) -> (vbi::sweep::SweepOutcome,
     (outcome, t.elapsed().as_secs_f64(), process_cpu() - cpu)
 }
 
+/// The number after `flag` on the bench's command line, or `default`.
+fn count_flag(flag: &str, default: usize) -> usize {
+    common::args()
+        .into_iter()
+        .skip_while(|a| a != flag)
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
 fn main() {
-    let separate: usize = common::args()
-        .into_iter()
-        .skip_while(|a| a != "--separate")
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
-    let rounds: usize = common::args()
-        .into_iter()
-        .skip_while(|a| a != "--rounds")
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5);
+    let separate = count_flag("--separate", 200);
+    let rounds = count_flag("--rounds", 5);
     let dir = std::env::temp_dir().join("vbi-sweep-throughput");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");

@@ -56,6 +56,37 @@ fn build(dir: &std::path::Path, name: &str, text: &str) -> Scenario {
     vbi::config::build_scenario(&loaded).expect("scenario")
 }
 
+/// The steps at which a vehicle of `sc`'s traffic joins or leaves, sorted.
+fn event_steps(sc: &Scenario) -> Vec<u64> {
+    let traffic = sc.model.traffic.as_ref().expect("traffic");
+    let mut events: Vec<u64> = (0..traffic.generated.len())
+        .flat_map(|i| [traffic.join_step(i, sc.dt), traffic.leave_step(i, sc.dt)])
+        .collect();
+    events.sort_unstable();
+    events.dedup();
+    events
+}
+
+/// Steps `sc`'s traffic with the active set, calling `on_step` after every
+/// step.
+fn step_traffic(
+    sc: &Scenario,
+    on_step: &mut dyn FnMut(&vbi::solver::active::ActiveStep<'_>) -> ControlFlow<()>,
+) {
+    let traffic = sc.model.traffic.as_ref().expect("traffic");
+    let builder: &vbi::solver::active::BuildStepper<'_> =
+        &|p, k| vbi::run::active_stepper(sc, p, k);
+    vbi::solver::active::step_active(
+        &sc.model.problem,
+        traffic,
+        sc.dt,
+        sc.steps,
+        builder,
+        on_step,
+    )
+    .expect("active-set run");
+}
+
 fn build_err(dir: &std::path::Path, name: &str, text: &str) -> String {
     let path = common::write_config(dir, name, text);
     let loaded = vbi::config::load(&path, &[]).expect("load");
@@ -314,17 +345,12 @@ fn active_set_carries_wheels_in_the_air_across_joins_and_leaves() {
         let sc = build(&dir, "hopping-bars.toml", &text);
         let traffic = sc.model.traffic.as_ref().expect("traffic");
         let n = traffic.generated.len();
-        let mut events: Vec<u64> = (0..n)
-            .flat_map(|i| [traffic.join_step(i, sc.dt), traffic.leave_step(i, sc.dt)])
-            .collect();
-        events.sort_unstable();
+        let events = event_steps(&sc);
         let mut first_wheel = vec![0];
         for run in &sc.model.problem.traffic {
             first_wheel.push(first_wheel.last().unwrap() + run.vehicle.contacts.len());
         }
         let mut all = vbi::run::stepper_for(&sc).expect("all-active stepper");
-        let builder: &vbi::solver::active::BuildStepper<'_> =
-            &|p, k| vbi::run::active_stepper(&sc, p, k);
         let mut midspan = (0.0f64, 0.0f64);
         let mut gap = (0.0f64, 0.0f64);
         let mut force = (0.0f64, 0.0f64);
@@ -332,45 +358,37 @@ fn active_set_carries_wheels_in_the_air_across_joins_and_leaves() {
         let mut flip = None;
         // Joins and leaves at which a wheel of an active bar was in the air.
         let mut events_in_the_air = 0;
-        vbi::solver::active::step_active(
-            &sc.model.problem,
-            traffic,
-            sc.dt,
-            sc.steps,
-            builder,
-            &mut |view| {
-                all.advance().expect("all-active step");
-                let (a, b) = (view.full, all.snapshot());
-                // The active bars' wheels (the others are off the deck).
-                let wheels = || {
-                    view.vehicles
-                        .iter()
-                        .flat_map(|&i| first_wheel[i]..first_wheel[i + 1])
-                };
-                if let Some(c) = wheels().find(|&c| a.in_contact[c] != b.in_contact[c]) {
-                    flip = Some((view.step, c));
-                    return ControlFlow::Break(());
-                }
-                let mut any_in_air = false;
-                for c in wheels() {
-                    any_in_air |= !b.in_contact[c];
-                    gap.0 = gap.0.max((a.gap[c] - b.gap[c]).abs());
-                    gap.1 = gap.1.max(b.gap[c]);
-                    force.0 = force.0.max((a.contact_force[c] - b.contact_force[c]).abs());
-                    force.1 = force.1.max(b.contact_force[c].abs());
-                }
-                compared += 1;
-                airborne_steps += u64::from(any_in_air);
-                if any_in_air && events.binary_search(&view.step).is_ok() {
-                    events_in_the_air += 1;
-                }
-                let (v, w) = (sc.model.probe.dynamic(b).0, sc.model.probe.dynamic(a).0);
-                midspan.0 = midspan.0.max((v - w).abs());
-                midspan.1 = midspan.1.max(v.abs());
-                ControlFlow::Continue(())
-            },
-        )
-        .expect("active-set run");
+        step_traffic(&sc, &mut |view| {
+            all.advance().expect("all-active step");
+            let (a, b) = (view.full, all.snapshot());
+            // The active bars' wheels (the others are off the deck).
+            let wheels = || {
+                view.vehicles
+                    .iter()
+                    .flat_map(|&i| first_wheel[i]..first_wheel[i + 1])
+            };
+            if let Some(c) = wheels().find(|&c| a.in_contact[c] != b.in_contact[c]) {
+                flip = Some((view.step, c));
+                return ControlFlow::Break(());
+            }
+            let mut any_in_air = false;
+            for c in wheels() {
+                any_in_air |= !b.in_contact[c];
+                gap.0 = gap.0.max((a.gap[c] - b.gap[c]).abs());
+                gap.1 = gap.1.max(b.gap[c]);
+                force.0 = force.0.max((a.contact_force[c] - b.contact_force[c]).abs());
+                force.1 = force.1.max(b.contact_force[c].abs());
+            }
+            compared += 1;
+            airborne_steps += u64::from(any_in_air);
+            if any_in_air && events.binary_search(&view.step).is_ok() {
+                events_in_the_air += 1;
+            }
+            let (v, w) = (sc.model.probe.dynamic(b).0, sc.model.probe.dynamic(a).0);
+            midspan.0 = midspan.0.max((v - w).abs());
+            midspan.1 = midspan.1.max(v.abs());
+            ControlFlow::Continue(())
+        });
         println!(
             "{method}: {n} bars, at most {} at once; {compared} of {} steps compared, a wheel \
              in the air at {airborne_steps} of them and at {events_in_the_air} joins or leaves \
@@ -436,38 +454,24 @@ fn steps_between_joins_and_leaves_allocate_nothing() {
         let sc = build(&dir, "alloc.toml", &text);
         let traffic = sc.model.traffic.as_ref().expect("traffic");
         let n = traffic.generated.len();
-        let mut events: Vec<u64> = (0..n)
-            .flat_map(|i| [traffic.join_step(i, sc.dt), traffic.leave_step(i, sc.dt)])
-            .collect();
-        events.sort_unstable();
-        events.dedup();
-        let builder: &vbi::solver::active::BuildStepper<'_> =
-            &|p, k| vbi::run::active_stepper(&sc, p, k);
+        let events = event_steps(&sc);
         let (mut quiet, mut allocated) = (0u64, 0usize);
         let (mut changes, mut at_changes) = (0u64, 0usize);
         let mut last = crate::alloc::allocations();
         let mut checksum = 0.0;
-        vbi::solver::active::step_active(
-            &sc.model.problem,
-            traffic,
-            sc.dt,
-            sc.steps,
-            builder,
-            &mut |view| {
-                let now = crate::alloc::allocations();
-                if view.step > 0 && events.binary_search(&view.step).is_err() {
-                    quiet += 1;
-                    allocated += now - last;
-                } else if view.step > 0 {
-                    changes += 1;
-                    at_changes += now - last;
-                }
-                checksum += sc.model.probe.dynamic(view.full).0;
-                last = crate::alloc::allocations();
-                ControlFlow::Continue(())
-            },
-        )
-        .expect("run");
+        step_traffic(&sc, &mut |view| {
+            let now = crate::alloc::allocations();
+            if view.step > 0 && events.binary_search(&view.step).is_err() {
+                quiet += 1;
+                allocated += now - last;
+            } else if view.step > 0 {
+                changes += 1;
+                at_changes += now - last;
+            }
+            checksum += sc.model.probe.dynamic(view.full).0;
+            last = crate::alloc::allocations();
+            ControlFlow::Continue(())
+        });
         assert!(checksum.is_finite());
         println!(
             "{method}: {n} vehicles, {quiet} steps between events, {allocated} allocations; \
