@@ -9,8 +9,8 @@
 
 use super::build::{check_non_negative, check_positive};
 use super::load::{nearest, ConfigError, LoadedConfig};
-use super::schema::{Direction, MOTION_KEYS};
-use super::vehicles::{vehicle_model, VEHICLE_TYPES};
+use super::schema::{ContactKind, Direction, MOTION_KEYS};
+use super::vehicles::{contact_model, vehicle_model, VEHICLE_TYPES};
 use crate::model::traffic::{
     Arrivals, GeneratedVehicle, GrossWeight, LaneSpec, MixEntry, Scalar, TrafficSpec,
 };
@@ -157,6 +157,14 @@ fn scalar(
     }
 }
 
+/// The one motion key a `[traffic.mix.vehicle]` template keeps.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TemplateTyres {
+    #[serde(default)]
+    contact: ContactKind,
+}
+
 /// The tyre law of a `[traffic.mix.vehicle]` template (`contact`, as under
 /// `[[vehicles]]`), taken out of `template`. The other motion keys are the
 /// traffic's own (lanes set speed, direction and place; arrivals the start)
@@ -177,15 +185,12 @@ fn template_contact(
             ));
         }
     }
-    match template.remove("contact") {
-        None => Ok(ContactModel::Bilateral),
-        Some(toml::Value::String(s)) if s == "bilateral" => Ok(ContactModel::Bilateral),
-        Some(toml::Value::String(s)) if s == "unilateral" => Ok(ContactModel::Unilateral),
-        Some(other) => Err(cfg.key_error(
-            &format!("{prefix}.contact"),
-            format!("{other}: must be `bilateral` or `unilateral`"),
-        )),
+    let mut own = toml::Table::new();
+    if let Some(contact) = template.remove("contact") {
+        own.insert("contact".into(), contact);
     }
+    let tyres: TemplateTyres = cfg.parse_table(prefix, own)?;
+    Ok(contact_model(tyres.contact))
 }
 
 /// Scales a vehicle's masses, stiffnesses and dampings (suspension and

@@ -72,11 +72,16 @@ fn vehicle_parts(
     motion_table.remove("type");
     let motion: VehicleMotion = cfg.parse_table(&prefix, motion_table)?;
     let mut vehicle = vehicle_model(cfg, &prefix, &kind, table)?;
-    vehicle.contact = match motion.contact {
+    vehicle.contact = contact_model(motion.contact);
+    Ok((prefix, motion, vehicle))
+}
+
+/// The tyre law a vehicle's `contact` key names.
+pub(super) fn contact_model(kind: ContactKind) -> ContactModel {
+    match kind {
         ContactKind::Bilateral => ContactModel::Bilateral,
         ContactKind::Unilateral => ContactModel::Unilateral,
-    };
-    Ok((prefix, motion, vehicle))
+    }
 }
 
 pub(super) fn vehicle_run(

@@ -510,36 +510,42 @@ impl Carried {
             let (from_bridge, from) = &self.levels[l];
             let (bridge, to) = stepper.level_mut(l);
             bridge.copy_from_slice(from_bridge);
-            for (j, &i) in active.iter().enumerate() {
-                if let Ok(p) = previous.binary_search(&i) {
-                    let nd = dofs[i].len();
-                    let (o, n) = (self.old[p].0, self.new[j].0);
-                    to[n..n + nd].copy_from_slice(&from[o..o + nd]);
-                }
+            for (o, n) in self.moves(previous, active, dofs, |at| at.0) {
+                to[n].copy_from_slice(&from[o]);
             }
         }
         for l in 0..stepper.contact_level_count() {
             let from = &self.contact_levels[l];
             let to = stepper.contact_level_mut(l);
-            for (j, &i) in active.iter().enumerate() {
-                if let Ok(p) = previous.binary_search(&i) {
-                    let nc = wheels[i].len();
-                    let (o, n) = (self.old[p].1, self.new[j].1);
-                    to[n..n + nc].copy_from_slice(&from[o..o + nc]);
-                }
+            for (o, n) in self.moves(previous, active, wheels, |at| at.1) {
+                to[n].copy_from_slice(&from[o]);
             }
         }
         // A vehicle that stays keeps its wheels' contact state; one that
         // joins starts with every wheel on the road.
         let (in_touch, free_end) = stepper.contact_state_mut().carried_mut();
-        for (j, &i) in active.iter().enumerate() {
-            if let Ok(p) = previous.binary_search(&i) {
-                let nc = wheels[i].len();
-                let (o, n) = (self.old[p].1, self.new[j].1);
-                in_touch[n..n + nc].copy_from_slice(&self.in_touch[o..o + nc]);
-                free_end[n..n + nc].copy_from_slice(&self.free_end[o..o + nc]);
-            }
+        for (o, n) in self.moves(previous, active, wheels, |at| at.1) {
+            in_touch[n.clone()].copy_from_slice(&self.in_touch[o.clone()]);
+            free_end[n].copy_from_slice(&self.free_end[o]);
         }
+    }
+
+    /// For each vehicle of `active` that was in `previous` (both sorted):
+    /// the range of its entries in the old set's vector and in the new
+    /// set's, `sizes[i]` long and starting at `first` of its offsets (the
+    /// dofs' or the contacts', as [`Self::carry_in`] set them).
+    fn moves<'s>(
+        &'s self,
+        previous: &'s [usize],
+        active: &'s [usize],
+        sizes: &'s [Range<usize>],
+        first: fn(&(usize, usize)) -> usize,
+    ) -> impl Iterator<Item = (Range<usize>, Range<usize>)> + 's {
+        active.iter().enumerate().filter_map(move |(j, &i)| {
+            let p = previous.binary_search(&i).ok()?;
+            let (o, n, len) = (first(&self.old[p]), first(&self.new[j]), sizes[i].len());
+            Some((o..o + len, n..n + len))
+        })
     }
 }
 

@@ -52,13 +52,23 @@ pub(crate) struct ContactShapes {
     use_segments: bool,
     segment: LineSegment,
     shape: ShapeSample,
+    /// Per contact: how far it moves per step, |v| Δt [m].
+    travel: Vec<f64>,
 }
 
 impl ContactShapes {
-    /// Buffers for `nt` contacts of `r` modes, none evaluated yet.
-    pub fn new(r: usize, nt: usize) -> Self {
+    /// Buffers for the contacts of `problem` stepped by `dt`, none evaluated
+    /// yet.
+    pub fn new(problem: &Problem, dt: f64) -> Self {
+        let (r, nt) = (problem.mode_count(), problem.contact_count());
+        let travel = problem
+            .traffic
+            .iter()
+            .flat_map(|run| run.vehicle.contacts.iter().map(|_| run.velocity.abs() * dt))
+            .collect();
         Self {
             r,
+            travel,
             psi: vec![0.0; nt * r],
             dpsi: vec![0.0; nt * r],
             segments: vec![SegmentCache::NONE; nt],
@@ -83,10 +93,10 @@ impl ContactShapes {
 
     /// ψ and ∂ψ/∂x of contact `ci` at (x, y), from its cached segment
     /// (refreshed on entering another element); whether the point is on the
-    /// deck. `travel` [m] is how far the contact moves per update.
+    /// deck.
     #[inline(always)]
-    pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64, travel: f64) -> bool {
-        let r = self.r;
+    pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64) -> bool {
+        let (r, travel) = (self.r, self.travel[ci]);
         let cache = self.segments[ci];
         let inside = x >= cache.lo && x <= cache.hi;
         if !inside || !cache.loaded {
@@ -235,29 +245,33 @@ mod tests {
         let sc = scenario("two-span-200.toml", &[]);
         let problem = &sc.model.problem;
         let r = problem.mode_count();
-        let mut moving = ContactShapes::new(r, 1);
+        let dt = sc.dt;
+        let mut moving = ContactShapes::new(problem, dt);
         let (mut direct, mut loaded) = (0, 0);
         let mut x = 0.05;
         for step in 0..140 {
             // Jumps, then a stretch of small moves inside elements.
             let travel = if (60..80).contains(&step) { 0.01 } else { 0.41 };
             x += travel;
-            assert!(moving.update(problem, 0, x, 0.0, travel));
+            moving.travel[0] = travel;
+            assert!(moving.update(problem, 0, x, 0.0));
             if moving.segments[0].loaded {
                 loaded += 1;
             } else {
                 direct += 1;
             }
-            let mut rebuilt = ContactShapes::new(r, 1);
-            assert!(rebuilt.update(problem, 0, x, 0.0, travel));
+            let mut rebuilt = ContactShapes::new(problem, dt);
+            rebuilt.travel[0] = travel;
+            assert!(rebuilt.update(problem, 0, x, 0.0));
             assert_eq!(rebuilt.psi(0), moving.psi(0), "x = {x}: ψ of a new cache");
             assert_eq!(
                 rebuilt.dpsi(0),
                 moving.dpsi(0),
                 "x = {x}: ∂ψ of a new cache"
             );
-            let mut contracted = ContactShapes::new(r, 1);
-            assert!(contracted.update(problem, 0, x, 0.0, 0.0));
+            let mut contracted = ContactShapes::new(problem, dt);
+            contracted.travel[0] = 0.0;
+            assert!(contracted.update(problem, 0, x, 0.0));
             assert!(contracted.segments[0].loaded);
             let max = |v: &[f64]| v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let (scale, dscale) = (max(contracted.psi(0)), max(contracted.dpsi(0)));

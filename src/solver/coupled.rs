@@ -223,7 +223,7 @@ impl<'a> CoupledStepper<'a> {
             d_curr: vec![0.0; n],
             d_next: vec![0.0; n],
             rhs: vec![0.0; r],
-            shapes: ContactShapes::new(r, nt),
+            shapes: ContactShapes::new(problem, dt),
             road: vec![0.0; nt],
             road_rate: vec![0.0; nt],
             coef: vec![0.0; nt],
@@ -328,9 +328,7 @@ impl<'a> CoupledStepper<'a> {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = self.contact_y[ci];
-            let on = self
-                .shapes
-                .update(problem, ci, x, y, run.velocity.abs() * self.dt);
+            let on = self.shapes.update(problem, ci, x, y);
             let (rough, slope) = problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;

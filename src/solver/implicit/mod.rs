@@ -342,7 +342,7 @@ impl<'a> ImplicitStepper<'a> {
             rhs: vec![0.0; n],
             force: vec![0.0; nt],
             deck_w: vec![0.0; nt],
-            shapes: ContactShapes::new(r, nt),
+            shapes: ContactShapes::new(problem, dt),
             road: vec![0.0; nt],
             road_rate: vec![0.0; nt],
             wr: vec![0.0; m * r],
@@ -463,9 +463,7 @@ impl<'a> ImplicitStepper<'a> {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
-            let on = self
-                .shapes
-                .update(problem, ci, x, y, run.velocity.abs() * self.dt);
+            let on = self.shapes.update(problem, ci, x, y);
             let (rough, slope) = problem.roughness.eval_at(x, y - run.lane);
             self.road[ci] = rough;
             self.road_rate[ci] = run.velocity * slope;
