@@ -956,15 +956,42 @@ impl RoughnessProfile {
         self.interpolate(x)
     }
 
+    /// Asks the CPU to fetch the grid cell that [`Self::eval_at`] at `x` on
+    /// side `side` will read, without reading it. A stepper calls it for the
+    /// place a contact reaches a few steps on: the grid of a long road does
+    /// not stay in cache between a contact's visits, and the load's latency
+    /// was a tenth of a rough-road step.
+    #[inline]
+    pub fn prefetch_at(&self, x: f64, side: f64) {
+        let profile = match &self.right {
+            Some(right) if side < 0.0 => right,
+            _ => self,
+        };
+        if profile.samples.is_empty() || !(x >= profile.x_start && x <= profile.x_end) {
+            return;
+        }
+        let i = (((x - profile.x_start) * profile.inv_dx) as usize) & profile.mask;
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let p = profile.samples[i..].as_ptr().cast::<i8>();
+            // SAFETY: a prefetch is a hint; it reads nothing and cannot fault.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p) };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = i;
+    }
+
     /// Cubic Hermite interpolation on the periodic grid, x ≥ x_start.
     #[inline]
     fn interpolate(&self, x: f64) -> (f64, f64) {
         let s = (x - self.x_start) * self.inv_dx;
-        let cell = s.floor();
-        let t = s - cell;
+        // s ≥ 0, so truncation is the floor (and no libm call on baseline x86-64).
+        let cell = s as usize;
+        let t = s - cell as f64;
         // The grid is one period long, so wrapping the index is exact; x_end
         // may fall on (or a rounding step beyond) the point j = N ≡ 0.
-        let i0 = (cell as usize) & self.mask;
+        let i0 = cell & self.mask;
         let i1 = (i0 + 1) & self.mask;
         let (a, b) = (self.samples[i0], self.samples[i1]);
         let (p0, p1) = (a.r, b.r);
@@ -1020,6 +1047,29 @@ mod tests {
             n_min: DEFAULT_N_MIN,
             n_max: DEFAULT_N_MAX,
         }
+    }
+
+    /// A prefetch reads nothing, so all it must do is stay inside the grid:
+    /// anywhere on the road, off it, at NaN, on either track and on the
+    /// smooth deck, and evaluating afterwards gives the same values.
+    #[test]
+    fn prefetch_anywhere_stays_in_the_grid_and_changes_nothing() {
+        let spec = psd_spec(1e-6);
+        let road = RoughnessProfile::generate_tracks(&spec, Tracks::Independent, -20.0, 60.0, 80.0)
+            .unwrap();
+        let before: Vec<_> = (0..50)
+            .map(|i| road.eval_at(-20.0 + 1.7 * i as f64, -1.0))
+            .collect();
+        for x in [-1e9, -20.0, 0.0, 59.999, 60.0, 1e9, f64::NAN, f64::INFINITY] {
+            for side in [-1.0, 0.0, 1.0] {
+                road.prefetch_at(x, side);
+                RoughnessProfile::flat().prefetch_at(x, side);
+            }
+        }
+        let after: Vec<_> = (0..50)
+            .map(|i| road.eval_at(-20.0 + 1.7 * i as f64, -1.0))
+            .collect();
+        assert_eq!(before, after);
     }
 
     #[test]

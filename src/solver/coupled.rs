@@ -329,9 +329,9 @@ impl<'a> CoupledStepper<'a> {
             let x = run.contact_x(c.local, t);
             let y = self.contact_y[ci];
             let on = self.shapes.update(problem, ci, x, y);
-            let (rough, slope) = problem.roughness.eval_at(x, y - run.lane);
+            let (rough, rate) = problem.road_under(run, c.local, (x, y), t, self.dt);
             self.road[ci] = rough;
-            self.road_rate[ci] = run.velocity * slope;
+            self.road_rate[ci] = rate;
             self.snapshot.contact_x[ci] = x;
             self.snapshot.contact_y[ci] = y;
             self.snapshot.on_bridge[ci] = on;

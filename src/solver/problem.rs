@@ -96,7 +96,29 @@ impl ContactRef {
     }
 }
 
+/// How many steps ahead [`Problem::road_under`] prefetches a contact's road cell.
+const ROAD_PREFETCH_STEPS: f64 = 4.0;
+
 impl Problem {
+    /// Roughness r [m] and its rate ṙ = v r'(x) [m/s] under contact `local`
+    /// of vehicle `run` at (x, y), t; the road cell the contact reaches a few
+    /// steps of `dt` on is prefetched ([`RoughnessProfile::prefetch_at`]).
+    #[inline]
+    pub fn road_under(
+        &self,
+        run: &VehicleRun,
+        local: usize,
+        (x, y): (f64, f64),
+        t: f64,
+        dt: f64,
+    ) -> (f64, f64) {
+        let side = y - run.lane;
+        let (rough, slope) = self.roughness.eval_at(x, side);
+        let ahead = run.contact_x(local, t + ROAD_PREFETCH_STEPS * dt);
+        self.roughness.prefetch_at(ahead, side);
+        (rough, run.velocity * slope)
+    }
+
     /// Number of modes r.
     pub fn mode_count(&self) -> usize {
         self.modal.mode_count()
