@@ -1,6 +1,6 @@
 //! Sampled road grids shared between profiles: a parameter study draws a
 //! few road realisations (one per sample index) for many runs, and each run
-//! would otherwise synthesise its road again (two inverse FFTs over the
+//! would otherwise synthesise its road again (an inverse FFT over the
 //! whole period).
 //!
 //! A grid is keyed by the exact bits of everything it depends on
@@ -62,7 +62,7 @@ impl RoadGrids {
         }
         // Outside the lock: another thread may synthesise the same grid
         // meanwhile, with the same bits; the first one in is kept.
-        let grid: Arc<[RoughnessSample]> = Arc::from(RoughnessProfile::synthesise(series));
+        let grid = RoughnessProfile::synthesise(series);
         let mut state = self.lock();
         if let Some(g) = state.map.get(&key) {
             return g.clone();

@@ -11,8 +11,8 @@
 //!   `r(x) = Σ a_k cos(2π n_k x − φ_k)`, `n_k = k / L_c`,
 //!   `a_k = sqrt(2 S(n_k) Δn)`, `Δn = 1 / L_c`; evaluable by direct summation
 //!   (the reference the sampled profile is tested against).
-//! - [`RoughnessProfile`]: r and r' = dr/dx sampled on a uniform grid by two
-//!   inverse FFTs (the paper's "FFT algorithm"), evaluated at any x in O(1) by
+//! - [`RoughnessProfile`]: r and r' = dr/dx sampled on a uniform grid by one
+//!   inverse FFT (the paper's "FFT algorithm"), evaluated at any x in O(1) by
 //!   cubic Hermite interpolation. This is what the stepping loop calls.
 //!
 //! `x` is always the absolute coordinate along the bridge \[m\] (from its left
@@ -846,7 +846,8 @@ impl RoughnessProfile {
 
     /// Samples a series over one period: N = the power of two ≥ 32 n_max L_c
     /// (so dx ≤ 1/(32 n_max), see [`POINTS_PER_WAVELENGTH`]), and r, r' on the
-    /// grid each by one inverse FFT of length N:
+    /// grid by one inverse FFT of length N
+    /// ([`RoughnessProfile::synthesise`]):
     /// `r_j = Re Σ_k a_k e^{iθ_k} e^{2πi kj/N}`,
     /// `r'_j = Re Σ_k i 2π n_k a_k e^{iθ_k} e^{2πi kj/N}`,
     /// θ_k = 2π n_k x_start − φ_k. An empty series gives [`RoughnessProfile::flat`].
@@ -861,7 +862,7 @@ impl RoughnessProfile {
         }
         let samples = match grids {
             Some(g) => g.grid(series),
-            None => Arc::from(Self::synthesise(series)),
+            None => Self::synthesise(series),
         };
         let len = samples.len();
         let dx = series.period / len as f64;
@@ -885,9 +886,16 @@ impl RoughnessProfile {
     /// and r' at N points over one period. Depends on the harmonics, k_first,
     /// the period, n_max and x_start only (what [`RoughnessSeries::grid_key`]
     /// holds), not on x_end.
-    pub(crate) fn synthesise(series: &RoughnessSeries) -> Vec<RoughnessSample> {
+    ///
+    /// One inverse FFT gives both: each series' coefficient c_k is split
+    /// into c_k/2 at k and its conjugate at N − k (a Hermitian spectrum,
+    /// whose transform is real and equals Re Σ c_k e^{2πi kj/N}), r's
+    /// spectrum goes in as the real part and r''s as the imaginary part, so
+    /// the transform's real part is r and its imaginary part r'. Every
+    /// harmonic lies below N/2 (N ≥ 2 k_last + 2), so no k meets an N − k.
+    pub(crate) fn synthesise(series: &RoughnessSeries) -> Arc<[RoughnessSample]> {
         let Some(last) = series.harmonics.last() else {
-            return Vec::new();
+            return Arc::from(Vec::new());
         };
         let period = series.period;
         let k_last = series.k_first + series.harmonics.len() - 1;
@@ -898,7 +906,6 @@ impl RoughnessProfile {
             .max(16);
         let len = needed.next_power_of_two();
 
-        let mut samples = vec![RoughnessSample::default(); len];
         FFT_SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
             let FftScratch { planner, buf, work } = &mut *scratch;
@@ -908,31 +915,26 @@ impl RoughnessProfile {
             let fft = planner.plan_fft_inverse(len);
             buf.resize(len, Complex::new(0.0, 0.0));
             work.resize(fft.get_inplace_scratch_len(), Complex::new(0.0, 0.0));
-            let phasors = |buf: &mut [Complex<f64>], derivative: bool| {
-                buf.fill(Complex::new(0.0, 0.0));
-                for (i, h) in series.harmonics.iter().enumerate() {
-                    let theta = 2.0 * PI * (h.n * series.x_start).rem_euclid(1.0) - h.phase;
-                    let c = Complex::from_polar(h.amplitude, theta);
-                    buf[series.k_first + i] = if derivative {
-                        c * Complex::new(0.0, 2.0 * PI * h.n)
-                    } else {
-                        c
-                    };
-                }
-            };
             let buf = &mut buf[..len];
-            phasors(buf, false);
-            fft.process_with_scratch(buf, work);
-            for (s, z) in samples.iter_mut().zip(buf.iter()) {
-                s.r = z.re;
+            buf.fill(Complex::new(0.0, 0.0));
+            let i = Complex::new(0.0, 1.0);
+            for (j, h) in series.harmonics.iter().enumerate() {
+                let theta = 2.0 * PI * (h.n * series.x_start).rem_euclid(1.0) - h.phase;
+                let c = Complex::from_polar(0.5 * h.amplitude, theta);
+                let d = c * Complex::new(0.0, 2.0 * PI * h.n);
+                let k = series.k_first + j;
+                buf[k] = c + i * d;
+                buf[len - k] = c.conj() + i * d.conj();
             }
-            phasors(buf, true);
             fft.process_with_scratch(buf, work);
-            for (s, z) in samples.iter_mut().zip(buf.iter()) {
-                s.dr_dx = z.re;
-            }
-        });
-        samples
+            // Collected straight into the shared allocation (no Vec between).
+            buf.iter()
+                .map(|z| RoughnessSample {
+                    r: z.re,
+                    dr_dx: z.im,
+                })
+                .collect()
+        })
     }
 
     /// (r \[m\], dr/dx [-]) at x \[m\], O(1), no allocation.
