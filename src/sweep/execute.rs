@@ -380,9 +380,13 @@ fn summary_recording(
     sink.finish()
 }
 
+/// How long [`pool`] gathers results after the first of a group.
+const GROUP_WINDOW: std::time::Duration = std::time::Duration::from_millis(50);
+
 /// Runs `work(i)` for i in 0..n on `jobs` threads, handing the results to
-/// `done` on the calling thread as they arrive (all those waiting, as one
-/// group); stops early when `done` returns an error.
+/// `done` on the calling thread as they arrive (those that arrive within
+/// [`GROUP_WINDOW`] of the first, as one group); stops early when `done`
+/// returns an error.
 pub fn pool<T: Send, E>(
     n: usize,
     jobs: usize,
@@ -410,11 +414,16 @@ pub fn pool<T: Send, E>(
             });
         }
         drop(tx);
-        // Hand over everything that has arrived at once (one journal sync
-        // for a group of rows).
+        // Hand over what arrives within a window of the first result as one
+        // group: one journal sync per group, not per row (a sync per row of
+        // a 1 ms run took the second core a tenth of its time).
         while let Ok(first) = rx.recv() {
             let mut group = vec![first];
-            group.extend(rx.try_iter());
+            let deadline = Instant::now() + GROUP_WINDOW;
+            while let Ok(more) = rx.recv_timeout(deadline.saturating_duration_since(Instant::now()))
+            {
+                group.push(more);
+            }
             if let Err(e) = done(group) {
                 stop.store(true, Ordering::Relaxed);
                 return Err(e);

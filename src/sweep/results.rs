@@ -1,5 +1,6 @@
 //! The results table: one [`Row`] per run, a crash-safe journal
-//! (`runs.jsonl`, one synced line per finished run, floats as their bits),
+//! (`runs.jsonl`, one line per finished run, synced in groups before they
+//! count, floats as their bits),
 //! and the final `results.parquet` (Arrow schema, key-value metadata) and
 //! `results.csv`, both written from the journal sorted by run id.
 

@@ -346,7 +346,7 @@ fn a_killed_sweep_resumes_to_the_same_table() {
         &dir,
         "k.toml",
         &format!(
-            "base = \"{}\"\nseed = 9\nsamples = 5\n[grid]\n\"vehicles.0.speed\" = {{ start = 10.0, stop = 40.0, step = 5.0 }}\n",
+            "base = \"{}\"\nseed = 9\nsamples = 100\n[grid]\n\"vehicles.0.speed\" = {{ start = 10.0, stop = 40.0, step = 5.0 }}\n",
             config("sweeps/quarter-car-30m.toml")
         ),
     );
@@ -375,7 +375,9 @@ fn a_killed_sweep_resumes_to_the_same_table() {
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let done = vbi::sweep::results::journal_rows(&killed).len();
-    assert!((5..35).contains(&done), "killed part-way: {done} rows");
+    // 700 runs of about a millisecond: the journal syncs its rows in groups
+    // of 50 ms, so the kill lands after the first group and before the last.
+    assert!((5..700).contains(&done), "killed part-way: {done} rows");
     assert!(!killed.join("results.parquet").exists());
     // Without --resume the directory is refused.
     let o = run(vbi().args(["sweep", "-q", "-o"]).arg(&killed).arg(&sweep));
@@ -387,7 +389,7 @@ fn a_killed_sweep_resumes_to_the_same_table() {
         .arg(&sweep));
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains(&format!("35 runs ({done} resumed)")), "{err}");
+    assert!(err.contains(&format!("700 runs ({done} resumed)")), "{err}");
     assert_tables_equal(
         &whole.join("results.parquet"),
         &killed.join("results.parquet"),
