@@ -134,6 +134,14 @@ fn main() {
         stepping += t.elapsed().as_secs_f64();
         stepping_cpu += thread_cpu() - c;
     }
+    // The same preparing again on the warm cache: every road grid and
+    // stability limit is found, so this is the sweep's own bookkeeping
+    // (config resolution, vehicles, road series, cache lookups) alone.
+    let (t, c) = (Instant::now(), thread_cpu());
+    for id in 0..sweep.len() {
+        prepare(&sweep, &sweep.run(id), &cache).expect("prepare");
+    }
+    let (warm, warm_cpu) = (t.elapsed().as_secs_f64(), thread_cpu() - c);
     println!(
         "quarter car, 1000 runs, one thread: stepping {stepping:.3} s ({:.3} ms/run; CPU \
          {stepping_cpu:.3} s); preparing (config resolution, vehicles, road profile, stability \
@@ -167,6 +175,21 @@ fn main() {
         100.0 * (c1 - stepping_cpu) / stepping_cpu,
         100.0 * prep / stepping,
         100.0 * prep_cpu / stepping_cpu
+    );
+    // Split: the runs' physics set-up a lone `vbi run` does too (road grids,
+    // stability limits: cold minus warm preparing) and the sweep's own
+    // machinery (the rest).
+    let physics = prep - warm;
+    let machinery = t1 - stepping - physics;
+    println!(
+        "of it, the runs' road grids and stability limits (preparing cold {prep:.3} s minus \
+         warm {warm:.3} s, CPU {:.3} s): {physics:.3} s = {:.1} % of the stepping; the sweep's \
+         own machinery (config resolution, vehicles, cache lookups, journal, tables, \
+         start-up): {machinery:.3} s = {:.1} % (CPU {:.1} %)",
+        prep_cpu - warm_cpu,
+        100.0 * physics / stepping,
+        100.0 * machinery / stepping,
+        100.0 * (c1 - stepping_cpu - (prep_cpu - warm_cpu)) / stepping_cpu
     );
 
     cli_scaling(&qc, &dir, rounds);
