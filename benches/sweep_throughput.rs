@@ -207,8 +207,9 @@ fn main() {
     );
     let (o, t_sweep, cpu_sweep) = run_sweep(&ts, &dir.join("ts"), 1);
     println!(
-        "three-span deck, 200 runs, --jobs 1: {t_sweep:.2} s, {} bridge model(s) built, {} failed",
-        o.bridge_builds, o.failed
+        "three-span deck, 200 runs, --jobs 1: {t_sweep:.2} s (validation {:.2} s, runs {:.2} s), \
+         {} bridge model(s) built, {} road grids, {} failed",
+        o.validate_seconds, o.run_seconds, o.bridge_builds, o.road_grids, o.failed
     );
     let (o, t2, _) = run_sweep(&ts, &dir.join("ts2"), 2);
     println!(

@@ -398,14 +398,43 @@ pub struct RoughnessSeries {
     k_first: usize,
     period: f64,
     n_max: f64,
+    /// Origin of the sampled grid, a whole number of periods from x = 0 at
+    /// or before x_start ([`grid_origin`]).
+    x_grid: f64,
     x_start: f64,
     x_end: f64,
 }
 
+/// L_c for a travel range of `range` [m]: `min_length` doubled until it
+/// covers the range (`range` itself when min_length is 0). Powers of two of
+/// min_length, not the range, so that runs whose travel ranges differ (a
+/// slower vehicle keeps a faster one on the road longer) share L_c, and
+/// with it every harmonic n_k = k / L_c: one seed, one road.
+fn covering_period(min_length: f64, range: f64) -> f64 {
+    if min_length <= 0.0 {
+        return range;
+    }
+    let mut period = min_length;
+    while period < range {
+        period *= 2.0;
+    }
+    period
+}
+
+/// The grid's origin for a range starting at `x_start`: the last whole
+/// number of periods from x = 0 at or before it. The grid is periodic, so
+/// any origin samples the same road; a fixed one gives runs whose ranges
+/// start elsewhere (a vehicle that travels towards −x ends elsewhere) the
+/// same sample points, so the same bits.
+fn grid_origin(x_start: f64, period: f64) -> f64 {
+    (x_start / period).floor() * period
+}
+
 impl RoughnessSeries {
     /// Builds the harmonics for the travel range [x_start, x_end] \[m\] with period
-    /// `L_c = max(min_length, x_end − x_start)` \[m\] (callers pass
-    /// min_length = 2 × bridge length, the paper's L_c).
+    /// L_c = min_length · 2^m \[m\], the least such length ≥ x_end − x_start
+    /// (callers pass min_length = 2 × bridge length, the paper's L_c;
+    /// [`covering_period`] says why powers of two).
     ///
     /// Amplitudes: `a_k = sqrt(2 S(n_k) Δn)`, Δn = 1/L_c, so that each harmonic's
     /// variance a_k²/2 is S(n_k) Δn and the profile's one-sided PSD is S.
@@ -440,17 +469,19 @@ impl RoughnessSeries {
         if !(x_end >= x_start && min_length >= 0.0) {
             return Err(range_err);
         }
-        let period = min_length.max(x_end - x_start);
+        let period = covering_period(min_length, x_end - x_start);
         // Both terms are finite and ≥ 0 here, so only 0 remains to reject.
         if period <= 0.0 {
             return Err(range_err);
         }
+        let x_grid = grid_origin(x_start, period);
         let (Some((n_min, n_max)), Some(seed)) = (spec.band(), spec.seed()) else {
             return Ok(Self {
                 harmonics: Vec::new(),
                 k_first: 0,
                 period,
                 n_max: 0.0,
+                x_grid,
                 x_start,
                 x_end,
             });
@@ -497,6 +528,7 @@ impl RoughnessSeries {
             k_first,
             period,
             n_max,
+            x_grid,
             x_start,
             x_end,
         })
@@ -518,6 +550,7 @@ impl RoughnessSeries {
             k_first: waves as usize,
             period: waves * wavelength,
             n_max: n,
+            x_grid: x_start,
             x_start,
             x_end,
         }
@@ -531,7 +564,7 @@ impl RoughnessSeries {
             self.k_first as u64,
             self.period.to_bits(),
             self.n_max.to_bits(),
-            self.x_start.to_bits(),
+            self.x_grid.to_bits(),
         ]);
         for h in &self.harmonics {
             key.extend([h.n.to_bits(), h.amplitude.to_bits(), h.phase.to_bits()]);
@@ -714,6 +747,8 @@ pub struct RoughnessProfile {
     /// ([`crate::model::road_grids`]).
     samples: Arc<[RoughnessSample]>,
     mask: usize,
+    /// x of sample 0 (≤ x_start).
+    x_grid: f64,
     x_start: f64,
     x_end: f64,
     dx: f64,
@@ -729,6 +764,7 @@ impl RoughnessProfile {
             right: None,
             samples: Arc::from(Vec::new()),
             mask: 0,
+            x_grid: 0.0,
             x_start: 0.0,
             x_end: 0.0,
             dx: 0.0,
@@ -739,8 +775,8 @@ impl RoughnessProfile {
     }
 
     /// Generates the profile of `spec` over the travel range [x_start, x_end]
-    /// \[m\] (approach, deck and exit) with period `L_c = max(min_length,
-    /// x_end − x_start)` (callers pass min_length = 2 × bridge length). See
+    /// \[m\] (approach, deck and exit) with period L_c = min_length · 2^m ≥
+    /// x_end − x_start (callers pass min_length = 2 × bridge length). See
     /// [`RoughnessSeries::new`] for amplitudes and phases, and
     /// [`RoughnessProfile::from_series`] for the grid. `None` gives [`flat`].
     ///
@@ -850,7 +886,8 @@ impl RoughnessProfile {
     /// ([`RoughnessProfile::synthesise`]):
     /// `r_j = Re Σ_k a_k e^{iθ_k} e^{2πi kj/N}`,
     /// `r'_j = Re Σ_k i 2π n_k a_k e^{iθ_k} e^{2πi kj/N}`,
-    /// θ_k = 2π n_k x_start − φ_k. An empty series gives [`RoughnessProfile::flat`].
+    /// θ_k = 2π n_k x_grid − φ_k, x_j = x_grid + j dx (x_grid the grid's
+    /// origin, at or before x_start). An empty series gives [`RoughnessProfile::flat`].
     pub fn from_series(series: &RoughnessSeries) -> Self {
         Self::from_series_in(series, None)
     }
@@ -870,6 +907,7 @@ impl RoughnessProfile {
             right: None,
             samples,
             mask: len - 1,
+            x_grid: series.x_grid,
             x_start: series.x_start,
             x_end: series.x_end,
             dx,
@@ -884,7 +922,7 @@ impl RoughnessProfile {
 
     /// The grid of a series with harmonics (see [`Self::from_series`]): r
     /// and r' at N points over one period. Depends on the harmonics, k_first,
-    /// the period, n_max and x_start only (what [`RoughnessSeries::grid_key`]
+    /// the period, n_max and the grid's origin only (what [`RoughnessSeries::grid_key`]
     /// holds), not on x_end.
     ///
     /// One inverse FFT gives both: each series' coefficient c_k is split
@@ -919,7 +957,7 @@ impl RoughnessProfile {
             buf.fill(Complex::new(0.0, 0.0));
             let i = Complex::new(0.0, 1.0);
             for (j, h) in series.harmonics.iter().enumerate() {
-                let theta = 2.0 * PI * (h.n * series.x_start).rem_euclid(1.0) - h.phase;
+                let theta = 2.0 * PI * (h.n * series.x_grid).rem_euclid(1.0) - h.phase;
                 let c = Complex::from_polar(0.5 * h.amplitude, theta);
                 let d = c * Complex::new(0.0, 2.0 * PI * h.n);
                 let k = series.k_first + j;
@@ -972,7 +1010,7 @@ impl RoughnessProfile {
         if profile.samples.is_empty() || !(x >= profile.x_start && x <= profile.x_end) {
             return;
         }
-        let i = (((x - profile.x_start) * profile.inv_dx) as usize) & profile.mask;
+        let i = (((x - profile.x_grid) * profile.inv_dx) as usize) & profile.mask;
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
@@ -984,10 +1022,10 @@ impl RoughnessProfile {
         let _ = i;
     }
 
-    /// Cubic Hermite interpolation on the periodic grid, x ≥ x_start.
+    /// Cubic Hermite interpolation on the periodic grid, x ≥ x_start ≥ x_grid.
     #[inline]
     fn interpolate(&self, x: f64) -> (f64, f64) {
-        let s = (x - self.x_start) * self.inv_dx;
+        let s = (x - self.x_grid) * self.inv_dx;
         // s ≥ 0, so truncation is the floor (and no libm call on baseline x86-64).
         let cell = s as usize;
         let t = s - cell as f64;
@@ -1011,8 +1049,8 @@ impl RoughnessProfile {
         (r, dr)
     }
 
-    /// The grid samples over one period, x_j = x_start + j dx, j = 0 … N−1
-    /// (empty for [`RoughnessProfile::flat`]).
+    /// The grid samples over one period, x_j = x_grid + j dx, j = 0 … N−1
+    /// (empty for [`RoughnessProfile::flat`]); see [`Self::x_grid`].
     pub fn samples(&self) -> &[RoughnessSample] {
         &self.samples
     }
@@ -1022,9 +1060,15 @@ impl RoughnessProfile {
         self.dx
     }
 
-    /// First grid point x_0 = start of the travel range \[m\].
+    /// Start of the travel range \[m\]; before it `eval` holds r(x_start).
     pub fn x_start(&self) -> f64 {
         self.x_start
+    }
+
+    /// First grid point x_0 \[m\]: a whole number of periods from x = 0, at
+    /// or before [`Self::x_start`].
+    pub fn x_grid(&self) -> f64 {
+        self.x_grid
     }
 
     /// End of the travel range \[m\]; beyond it `eval` holds r(x_end).

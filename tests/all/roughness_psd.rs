@@ -462,3 +462,50 @@ fn none_and_zero_amplitude_give_exactly_zero() {
     assert!(zero.samples().iter().all(|s| s.r == 0.0 && s.dr_dx == 0.0));
     assert_eq!(zero.eval(12.345), (0.0, 0.0));
 }
+
+/// One seed, one road: the three-span deck's two-way traffic at truck speeds
+/// whose travel ranges differ (the car stays on the road as long as the
+/// truck does, so its end moves with the truck's speed) reads the same
+/// road, bit for bit, wherever both runs' wheels go. Pairs in the band
+/// where the range is under 2L (period 2L) and in the one above it (4L).
+#[test]
+fn one_seed_gives_one_road_whatever_the_speed() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("configs/three-span-two-lane.toml");
+    let road = |speed: f64| {
+        let loaded =
+            vbi::config::load(&path, &[format!("vehicles.0.speed={speed}")]).expect("config");
+        let scenario = vbi::config::build_scenario(&loaded).expect("scenario");
+        scenario.model.problem.roughness
+    };
+    for (slow, fast) in [(20.0, 26.0), (10.0, 12.0)] {
+        let (a, b) = (road(slow), road(fast));
+        let period = |p: &RoughnessProfile| p.samples().len() as f64 * p.dx();
+        assert_ne!(
+            (a.x_start(), a.x_end()),
+            (b.x_start(), b.x_end()),
+            "the travel ranges differ"
+        );
+        assert_eq!(period(&a), period(&b), "{slow} and {fast} m/s: one period");
+        let (lo, hi) = (a.x_start().max(b.x_start()), a.x_end().min(b.x_end()));
+        for i in 0..=2000 {
+            let x = lo + (hi - lo) * i as f64 / 2000.0;
+            for side in [1.0, -1.0] {
+                let (ra, rb) = (a.eval_at(x, side), b.eval_at(x, side));
+                assert_eq!(
+                    (ra.0.to_bits(), ra.1.to_bits()),
+                    (rb.0.to_bits(), rb.1.to_bits()),
+                    "{slow} and {fast} m/s at x = {x} m, side {side}"
+                );
+            }
+        }
+        println!(
+            "{slow} / {fast} m/s: ranges [{:.1}, {:.1}] / [{:.1}, {:.1}] m, period {} m",
+            a.x_start(),
+            a.x_end(),
+            b.x_start(),
+            b.x_end(),
+            period(&a)
+        );
+    }
+}
