@@ -434,7 +434,8 @@ impl RoughnessSeries {
     /// Builds the harmonics for the travel range [x_start, x_end] \[m\] with period
     /// L_c = min_length · 2^m \[m\], the least such length ≥ x_end − x_start
     /// (callers pass min_length = 2 × bridge length, the paper's L_c;
-    /// [`covering_period`] says why powers of two).
+    /// [`covering_period`] says why powers of two), or the range itself
+    /// where that length would need more than [`MAX_SAMPLES`] grid points.
     ///
     /// Amplitudes: `a_k = sqrt(2 S(n_k) Δn)`, Δn = 1/L_c, so that each harmonic's
     /// variance a_k²/2 is S(n_k) Δn and the profile's one-sided PSD is S.
@@ -486,7 +487,17 @@ impl RoughnessSeries {
                 x_end,
             });
         };
-        let needed = (POINTS_PER_WAVELENGTH * n_max * period).ceil();
+        let samples_for = |period: f64| (POINTS_PER_WAVELENGTH * n_max * period).ceil();
+        // A doubled L_c that would need more samples than the cap while the
+        // range alone would not falls back to the range (the road then moves
+        // with the range, as it did before L_c was doubled).
+        let (period, x_grid) = if samples_for(period) > MAX_SAMPLES as f64 {
+            let range = min_length.max(x_end - x_start);
+            (range, grid_origin(x_start, range))
+        } else {
+            (period, x_grid)
+        };
+        let needed = samples_for(period);
         if needed > MAX_SAMPLES as f64 {
             return Err(RoughnessError::TooManySamples {
                 needed,
@@ -1116,6 +1127,26 @@ mod tests {
             .map(|i| road.eval_at(-20.0 + 1.7 * i as f64, -1.0))
             .collect();
         assert_eq!(before, after);
+    }
+
+    /// L_c doubles 2L up to the range, except where the doubled length
+    /// would need more grid samples than the cap and the range would not.
+    #[test]
+    fn the_period_doubles_to_the_range_within_the_sample_cap() {
+        let spec = psd_spec(1e-6);
+        let period = |x_end: f64| {
+            RoughnessSeries::new(&spec, 0.0, x_end, 100.0)
+                .unwrap()
+                .period()
+        };
+        assert_eq!(period(80.0), 100.0);
+        assert_eq!(period(100.0), 100.0);
+        assert_eq!(period(130.0), 200.0);
+        assert_eq!(period(401.0), 800.0);
+        // 32 · 10 cycle/m · 13,000 m = 4.16e6 samples fit under 2^22; the
+        // doubled 25,600 m would not.
+        assert_eq!(period(13_000.0), 13_000.0);
+        assert!(RoughnessSeries::new(&spec, 0.0, 14_000.0, 100.0).is_err());
     }
 
     #[test]
