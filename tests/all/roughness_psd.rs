@@ -465,11 +465,12 @@ fn none_and_zero_amplitude_give_exactly_zero() {
 
 /// One seed, one road: the three-span deck's two-way traffic at truck speeds
 /// whose travel ranges differ (the car stays on the road as long as the
-/// truck does, so its end moves with the truck's speed) reads the same
-/// road, bit for bit, wherever both runs' wheels go. Pairs in the band
-/// where the range is under 2L (period 2L) and in the one above it (4L).
+/// truck does, so its end moves with the truck's speed) but need the same
+/// road length reads the same road, bit for bit, wherever both runs' wheels
+/// go. Pairs in the band where the range is under 2L (road length 2L) and
+/// in the one above it (4L).
 #[test]
-fn one_seed_gives_one_road_whatever_the_speed() {
+fn a_seed_is_one_road_at_every_speed_of_one_road_length() {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("configs/three-span-two-lane.toml");
     let road = |speed: f64| {
