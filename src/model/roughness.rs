@@ -409,8 +409,12 @@ pub struct RoughnessSeries {
 /// covers the range (`range` itself when min_length is 0). Powers of two of
 /// min_length, not the range, so that runs whose travel ranges differ (a
 /// slower vehicle keeps a faster one on the road longer) share L_c, and
-/// with it every harmonic n_k = k / L_c: one seed, one road.
-fn covering_period(min_length: f64, range: f64) -> f64 {
+/// with it every harmonic n_k = k / L_c: one seed, one road. A doubled
+/// length that would need more grid points than [`MAX_SAMPLES`] at `n_max`
+/// (the band's top, `None` for a smooth deck) while the range alone would
+/// not falls back to max(min_length, range): that road then moves with the
+/// range, as every road did before.
+fn covering_period(min_length: f64, range: f64, n_max: Option<f64>) -> f64 {
     if min_length <= 0.0 {
         return range;
     }
@@ -418,7 +422,10 @@ fn covering_period(min_length: f64, range: f64) -> f64 {
     while period < range {
         period *= 2.0;
     }
-    period
+    match n_max {
+        Some(n) if POINTS_PER_WAVELENGTH * n * period > MAX_SAMPLES as f64 => min_length.max(range),
+        _ => period,
+    }
 }
 
 /// The grid's origin for a range starting at `x_start`: the last whole
@@ -470,13 +477,18 @@ impl RoughnessSeries {
         if !(x_end >= x_start && min_length >= 0.0) {
             return Err(range_err);
         }
-        let period = covering_period(min_length, x_end - x_start);
+        let harmonics_of = spec.band().zip(spec.seed());
+        let period = covering_period(
+            min_length,
+            x_end - x_start,
+            harmonics_of.map(|((_, n_max), _)| n_max),
+        );
         // Both terms are finite and ≥ 0 here, so only 0 remains to reject.
         if period <= 0.0 {
             return Err(range_err);
         }
         let x_grid = grid_origin(x_start, period);
-        let (Some((n_min, n_max)), Some(seed)) = (spec.band(), spec.seed()) else {
+        let Some(((n_min, n_max), seed)) = harmonics_of else {
             return Ok(Self {
                 harmonics: Vec::new(),
                 k_first: 0,
@@ -487,17 +499,7 @@ impl RoughnessSeries {
                 x_end,
             });
         };
-        let samples_for = |period: f64| (POINTS_PER_WAVELENGTH * n_max * period).ceil();
-        // A doubled L_c that would need more samples than the cap while the
-        // range alone would not falls back to the range (the road then moves
-        // with the range, as it did before L_c was doubled).
-        let (period, x_grid) = if samples_for(period) > MAX_SAMPLES as f64 {
-            let range = min_length.max(x_end - x_start);
-            (range, grid_origin(x_start, range))
-        } else {
-            (period, x_grid)
-        };
-        let needed = samples_for(period);
+        let needed = (POINTS_PER_WAVELENGTH * n_max * period).ceil();
         if needed > MAX_SAMPLES as f64 {
             return Err(RoughnessError::TooManySamples {
                 needed,
@@ -885,9 +887,15 @@ impl RoughnessProfile {
     /// Same cost as [`Self::eval`]; allocates nothing.
     #[inline]
     pub fn eval_at(&self, x: f64, side: f64) -> (f64, f64) {
+        self.under(side).eval(x)
+    }
+
+    /// The profile under a wheel `side` \[m\] from its lane's centre line.
+    #[inline]
+    fn under(&self, side: f64) -> &RoughnessProfile {
         match &self.right {
-            Some(right) if side < 0.0 => right.eval(x),
-            _ => self.eval(x),
+            Some(right) if side < 0.0 => right,
+            _ => self,
         }
     }
 
@@ -1014,14 +1022,11 @@ impl RoughnessProfile {
     /// was a tenth of a rough-road step.
     #[inline]
     pub fn prefetch_at(&self, x: f64, side: f64) {
-        let profile = match &self.right {
-            Some(right) if side < 0.0 => right,
-            _ => self,
-        };
+        let profile = self.under(side);
         if profile.samples.is_empty() || !(x >= profile.x_start && x <= profile.x_end) {
             return;
         }
-        let i = (((x - profile.x_grid) * profile.inv_dx) as usize) & profile.mask;
+        let (i, _) = profile.cell(x);
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
@@ -1033,16 +1038,22 @@ impl RoughnessProfile {
         let _ = i;
     }
 
-    /// Cubic Hermite interpolation on the periodic grid, x ≥ x_start ≥ x_grid.
+    /// The grid cell of x ≥ x_start ≥ x_grid: its first sample's index and
+    /// x's place t ∈ [0, 1) in it.
     #[inline]
-    fn interpolate(&self, x: f64) -> (f64, f64) {
+    fn cell(&self, x: f64) -> (usize, f64) {
         let s = (x - self.x_grid) * self.inv_dx;
         // s ≥ 0, so truncation is the floor (and no libm call on baseline x86-64).
         let cell = s as usize;
-        let t = s - cell as f64;
         // The grid is one period long, so wrapping the index is exact; x_end
         // may fall on (or a rounding step beyond) the point j = N ≡ 0.
-        let i0 = cell & self.mask;
+        (cell & self.mask, s - cell as f64)
+    }
+
+    /// Cubic Hermite interpolation on the periodic grid, x ≥ x_start ≥ x_grid.
+    #[inline]
+    fn interpolate(&self, x: f64) -> (f64, f64) {
+        let (i0, t) = self.cell(x);
         let i1 = (i0 + 1) & self.mask;
         let (a, b) = (self.samples[i0], self.samples[i1]);
         let (p0, p1) = (a.r, b.r);

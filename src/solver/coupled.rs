@@ -329,7 +329,7 @@ impl<'a> CoupledStepper<'a> {
             let x = run.contact_x(c.local, t);
             let y = self.contact_y[ci];
             let on = self.shapes.update(problem, ci, x, y);
-            let (rough, rate) = problem.road_under(run, c.local, (x, y), t, self.dt);
+            let (rough, rate) = problem.road_under(run, (x, y), self.dt);
             self.road[ci] = rough;
             self.road_rate[ci] = rate;
             self.snapshot.contact_x[ci] = x;

@@ -100,21 +100,14 @@ impl ContactRef {
 const ROAD_PREFETCH_STEPS: f64 = 4.0;
 
 impl Problem {
-    /// Roughness r [m] and its rate ṙ = v r'(x) [m/s] under contact `local`
-    /// of vehicle `run` at (x, y), t; the road cell the contact reaches a few
-    /// steps of `dt` on is prefetched ([`RoughnessProfile::prefetch_at`]).
+    /// Roughness r [m] and its rate ṙ = v r'(x) [m/s] under a contact of
+    /// vehicle `run` at (x, y); the road cell it reaches a few steps of `dt`
+    /// on is prefetched ([`RoughnessProfile::prefetch_at`]).
     #[inline]
-    pub fn road_under(
-        &self,
-        run: &VehicleRun,
-        local: usize,
-        (x, y): (f64, f64),
-        t: f64,
-        dt: f64,
-    ) -> (f64, f64) {
+    pub fn road_under(&self, run: &VehicleRun, (x, y): (f64, f64), dt: f64) -> (f64, f64) {
         let side = y - run.lane;
         let (rough, slope) = self.roughness.eval_at(x, side);
-        let ahead = run.contact_x(local, t + ROAD_PREFETCH_STEPS * dt);
+        let ahead = x + run.velocity * (ROAD_PREFETCH_STEPS * dt);
         self.roughness.prefetch_at(ahead, side);
         (rough, run.velocity * slope)
     }

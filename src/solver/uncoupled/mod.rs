@@ -312,7 +312,7 @@ impl<'a, B: BridgeSubsystem> UncoupledStepper<'a, B> {
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
             let on = self.problem.deck.shape_at_into(x, y, &mut self.shapes[ci]);
-            let (rough, rate) = self.problem.road_under(run, c.local, (x, y), t, self.dt);
+            let (rough, rate) = self.problem.road_under(run, (x, y), self.dt);
             self.road[ci] = rough;
             self.road_rate[ci] = rate;
             self.snapshot.contact_x[ci] = x;
