@@ -67,10 +67,7 @@ impl Resumable for crate::solver::coupled::CoupledStepper<'_> {
         2
     }
     fn level_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64]) {
-        let r = self.bridge_len();
-        let (prev, curr) = self.levels_mut();
-        let level = if i == 0 { prev } else { curr };
-        level.split_at_mut(r)
+        self.level_parts_mut(i)
     }
     fn contact_state_mut(&mut self) -> &mut ContactState {
         self.contact_state_mut()

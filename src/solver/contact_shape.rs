@@ -14,6 +14,7 @@
 //! Not for: the roughness under the wheels or the contact forces.
 
 use crate::model::deck::{LineSegment, ShapeSample};
+use crate::solver::lanes::{self, lane_count, Lane, Wide};
 use crate::solver::problem::Problem;
 
 /// Which element's segment a contact's cached ψ polynomials hold.
@@ -40,14 +41,17 @@ impl SegmentCache {
 /// r-vectors per contact in the segment cache: c0…c3 of ψ, e0…e2 of ∂ψ/∂x.
 const SEGMENT_VECTORS: usize = 7;
 
-/// ψ and ∂ψ/∂x of nt contacts (row-major nt×r), refreshed by [`Self::update`].
+/// ψ and ∂ψ/∂x of nt contacts (row-major nt×r, each row in zero-padded
+/// lanes: [`crate::solver::lanes`]), refreshed by [`Self::update`].
 /// Allocates nothing after [`Self::new`].
 pub(crate) struct ContactShapes {
     r: usize,
-    psi: Vec<f64>,
-    dpsi: Vec<f64>,
+    /// Lanes per r-vector.
+    rl: usize,
+    psi: Vec<Lane>,
+    dpsi: Vec<Lane>,
     segments: Vec<SegmentCache>,
-    segment_coef: Vec<f64>,
+    segment_coef: Vec<Lane>,
     /// Whether the deck provides segments (else ψ is sampled every step).
     use_segments: bool,
     segment: LineSegment,
@@ -61,6 +65,7 @@ impl ContactShapes {
     /// yet.
     pub fn new(problem: &Problem, dt: f64) -> Self {
         let (r, nt) = (problem.mode_count(), problem.contact_count());
+        let rl = lane_count(r);
         let travel = problem
             .traffic
             .iter()
@@ -68,11 +73,12 @@ impl ContactShapes {
             .collect();
         Self {
             r,
+            rl,
             travel,
-            psi: vec![0.0; nt * r],
-            dpsi: vec![0.0; nt * r],
+            psi: vec![[0.0; 4]; nt * rl],
+            dpsi: vec![[0.0; 4]; nt * rl],
             segments: vec![SegmentCache::NONE; nt],
-            segment_coef: vec![0.0; nt * SEGMENT_VECTORS * r],
+            segment_coef: vec![[0.0; 4]; nt * SEGMENT_VECTORS * rl],
             use_segments: true,
             segment: LineSegment::EMPTY,
             shape: ShapeSample::EMPTY,
@@ -82,21 +88,46 @@ impl ContactShapes {
     /// ψ of contact `ci` (r entries).
     #[inline]
     pub fn psi(&self, ci: usize) -> &[f64] {
-        &self.psi[ci * self.r..(ci + 1) * self.r]
+        &self.psi_lanes(ci).as_flattened()[..self.r]
     }
 
     /// ∂ψ/∂x of contact `ci` (r entries).
     #[inline]
     pub fn dpsi(&self, ci: usize) -> &[f64] {
-        &self.dpsi[ci * self.r..(ci + 1) * self.r]
+        &self.dpsi_lanes(ci).as_flattened()[..self.r]
+    }
+
+    /// ψ of contact `ci` in lanes (zero-padded).
+    #[inline(always)]
+    pub fn psi_lanes(&self, ci: usize) -> &[Lane] {
+        &self.psi[ci * self.rl..(ci + 1) * self.rl]
+    }
+
+    /// ∂ψ/∂x of contact `ci` in lanes (zero-padded).
+    #[inline(always)]
+    pub fn dpsi_lanes(&self, ci: usize) -> &[Lane] {
+        &self.dpsi[ci * self.rl..(ci + 1) * self.rl]
+    }
+
+    /// Contact `ci`'s ψ and ∂ψ/∂x, each its r entries (the padding stays
+    /// zero).
+    fn rows_mut<'s>(
+        (psi, dpsi): (&'s mut [Lane], &'s mut [Lane]),
+        ci: usize,
+        (r, rl): (usize, usize),
+    ) -> (&'s mut [f64], &'s mut [f64]) {
+        (
+            &mut psi[ci * rl..(ci + 1) * rl].as_flattened_mut()[..r],
+            &mut dpsi[ci * rl..(ci + 1) * rl].as_flattened_mut()[..r],
+        )
     }
 
     /// ψ and ∂ψ/∂x of contact `ci` at (x, y), from its cached segment
     /// (refreshed on entering another element); whether the point is on the
     /// deck.
     #[inline(always)]
-    pub fn update(&mut self, problem: &Problem, ci: usize, x: f64, y: f64) -> bool {
-        let (r, travel) = (self.r, self.travel[ci]);
+    pub fn update<W: Wide>(&mut self, w: W, problem: &Problem, ci: usize, x: f64, y: f64) -> bool {
+        let (rl, travel) = (self.rl, self.travel[ci]);
         let cache = self.segments[ci];
         let inside = x >= cache.lo && x <= cache.hi;
         if !inside || !cache.loaded {
@@ -121,37 +152,38 @@ impl ContactShapes {
                 Some(true) => self.load_segment(problem, ci),
                 Some(false) => {
                     self.segments[ci] = SegmentCache::NONE;
-                    self.psi[ci * r..(ci + 1) * r].fill(0.0);
-                    self.dpsi[ci * r..(ci + 1) * r].fill(0.0);
+                    let (psi, dpsi) =
+                        Self::rows_mut((&mut self.psi, &mut self.dpsi), ci, (self.r, rl));
+                    psi.fill(0.0);
+                    dpsi.fill(0.0);
                     return false;
                 }
                 None => {
                     self.use_segments = false;
                     let on = problem.deck.shape_at_into(x, y, &mut self.shape);
-                    problem.modal.contact_vector_into(
-                        &self.shape,
-                        &mut self.psi[ci * r..(ci + 1) * r],
-                        &mut self.dpsi[ci * r..(ci + 1) * r],
-                    );
+                    let (psi, dpsi) =
+                        Self::rows_mut((&mut self.psi, &mut self.dpsi), ci, (self.r, rl));
+                    problem.modal.contact_vector_into(&self.shape, psi, dpsi);
                     return on;
                 }
             }
         }
         let cache = self.segments[ci];
         let xi = (x - cache.lo) * cache.inv_h;
-        let blk = &self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
-        let (c, e) = blk.split_at(4 * r);
-        let (c0, c) = c.split_at(r);
-        let (c1, c) = c.split_at(r);
-        let (c2, c3) = c.split_at(r);
-        let (e0, e) = e.split_at(r);
-        let (e1, e2) = e.split_at(r);
-        let psi = &mut self.psi[ci * r..(ci + 1) * r];
-        let dpsi = &mut self.dpsi[ci * r..(ci + 1) * r];
-        for j in 0..r {
-            psi[j] = c0[j] + xi * (c1[j] + xi * (c2[j] + xi * c3[j]));
-            dpsi[j] = e0[j] + xi * (e1[j] + xi * e2[j]);
-        }
+        let blk = &self.segment_coef[ci * SEGMENT_VECTORS * rl..(ci + 1) * SEGMENT_VECTORS * rl];
+        let (c, e) = blk.split_at(4 * rl);
+        let (c0, c) = c.split_at(rl);
+        let (c1, c) = c.split_at(rl);
+        let (c2, c3) = c.split_at(rl);
+        let (e0, e) = e.split_at(rl);
+        let (e1, e2) = e.split_at(rl);
+        lanes::cubic(
+            w,
+            [c0, c1, c2, c3],
+            xi,
+            &mut self.psi[ci * rl..(ci + 1) * rl],
+        );
+        lanes::quadratic(w, [e0, e1, e2], xi, &mut self.dpsi[ci * rl..(ci + 1) * rl]);
         true
     }
 
@@ -161,14 +193,15 @@ impl ContactShapes {
     /// over k). On a fine mesh at a large step a contact enters an element
     /// on most steps, and this was then a third of the implicit step.
     fn load_segment(&mut self, problem: &Problem, ci: usize) {
-        let r = self.r;
+        let (r, rl) = (self.r, self.rl);
         let seg = &self.segment;
-        let blk = &mut self.segment_coef[ci * SEGMENT_VECTORS * r..(ci + 1) * SEGMENT_VECTORS * r];
-        let (c, e) = blk.split_at_mut(4 * r);
+        let blk =
+            &mut self.segment_coef[ci * SEGMENT_VECTORS * rl..(ci + 1) * SEGMENT_VECTORS * rl];
+        let (c, e) = blk.as_flattened_mut().split_at_mut(16 * rl);
         c.fill(0.0);
-        let (c0, c) = c.split_at_mut(r);
-        let (c1, c) = c.split_at_mut(r);
-        let (c2, c3) = c.split_at_mut(r);
+        let (c0, c) = c.split_at_mut(4 * rl);
+        let (c1, c) = c.split_at_mut(4 * rl);
+        let (c2, c3) = c.split_at_mut(4 * rl);
         for k in 0..seg.len {
             let row = &problem.modal.phi_row(seg.dof[k])[..r];
             let [a0, a1, a2, a3] = seg.coef[k];
@@ -184,7 +217,11 @@ impl ContactShapes {
             }
         }
         let inv_h = 1.0 / seg.h;
-        for (p, (ep, cp)) in e.chunks_exact_mut(r).zip([&*c1, &*c2, &*c3]).enumerate() {
+        for (p, (ep, cp)) in e
+            .chunks_exact_mut(4 * rl)
+            .zip([&*c1, &*c2, &*c3])
+            .enumerate()
+        {
             let scale = (p + 1) as f64 * inv_h;
             for (d, &v) in ep.iter_mut().zip(cp) {
                 *d = scale * v;
@@ -206,8 +243,7 @@ impl ContactShapes {
         let seg = &self.segment;
         let inv_h = 1.0 / seg.h;
         let xi = (x - seg.x0) * inv_h;
-        let psi = &mut self.psi[ci * r..(ci + 1) * r];
-        let dpsi = &mut self.dpsi[ci * r..(ci + 1) * r];
+        let (psi, dpsi) = Self::rows_mut((&mut self.psi, &mut self.dpsi), ci, (r, self.rl));
         psi.fill(0.0);
         dpsi.fill(0.0);
         for k in 0..seg.len {
@@ -232,6 +268,7 @@ impl ContactShapes {
 #[cfg(test)]
 mod tests {
     use super::ContactShapes;
+    use crate::solver::lanes::Portable;
     use crate::solver::simd::testing::scenario;
 
     /// On the 200-element two-span beam (0.3 m elements), a contact that
@@ -254,7 +291,7 @@ mod tests {
             let travel = if (60..80).contains(&step) { 0.01 } else { 0.41 };
             x += travel;
             moving.travel[0] = travel;
-            assert!(moving.update(problem, 0, x, 0.0));
+            assert!(moving.update(Portable, problem, 0, x, 0.0));
             if moving.segments[0].loaded {
                 loaded += 1;
             } else {
@@ -262,7 +299,7 @@ mod tests {
             }
             let mut rebuilt = ContactShapes::new(problem, dt);
             rebuilt.travel[0] = travel;
-            assert!(rebuilt.update(problem, 0, x, 0.0));
+            assert!(rebuilt.update(Portable, problem, 0, x, 0.0));
             assert_eq!(rebuilt.psi(0), moving.psi(0), "x = {x}: ψ of a new cache");
             assert_eq!(
                 rebuilt.dpsi(0),
@@ -271,7 +308,7 @@ mod tests {
             );
             let mut contracted = ContactShapes::new(problem, dt);
             contracted.travel[0] = 0.0;
-            assert!(contracted.update(problem, 0, x, 0.0));
+            assert!(contracted.update(Portable, problem, 0, x, 0.0));
             assert!(contracted.segments[0].loaded);
             let max = |v: &[f64]| v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let (scale, dscale) = (max(contracted.psi(0)), max(contracted.dpsi(0)));

@@ -20,20 +20,24 @@
 //! - In the Woodbury capacitance S = D⁻¹ + GᵀB⁻¹G only the modal part
 //!   Σ_j L_j ψ_a,j ψ_b,j changes; the vehicle part ℓ_aᵀB_v⁻¹ℓ_b is constant.
 //!   Only S's lower triangle is formed (the Cholesky reads no more).
-//! - The r-long dot products sum in four interleaved lanes.
+//! - The modal part of δ and every r-vector is stored in zero-padded
+//!   four-lane chunks ([`crate::solver::lanes`]), so the r-long loops run
+//!   whole SIMD operations without a scalar remainder; the dot products sum
+//!   in four interleaved lanes.
 
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
 use crate::solver::contact::ContactState;
 use crate::solver::contact_shape::ContactShapes;
-use crate::solver::dense::{dot, dot4, dot4x3, mat_vec_add, row_major};
+use crate::solver::dense::{dot, mat_vec_add, row_major};
+use crate::solver::lanes::{self, lane_count, to_lanes, Lane, Portable, Wide};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
 
 /// One vehicle's constant blocks, row-major ndv×ndv.
 struct VehicleBlock {
-    /// Offset of its dofs in δ (after the r modal coordinates).
+    /// Offset of its dofs in δ (after the padded modal coordinates).
     offset: usize,
     ndv: usize,
     stiffness: Vec<f64>,
@@ -57,6 +61,8 @@ pub struct CoupledStepper<'a> {
     problem: &'a Problem,
     dt: f64,
     r: usize,
+    /// Lanes of the modal part; δ's vehicle dofs start at `4 * rl`.
+    rl: usize,
     n: usize,
     contacts: Vec<ContactRef>,
     /// Per contact: its lateral position y [m] (constant).
@@ -65,10 +71,10 @@ pub struct CoupledStepper<'a> {
     lhs_inv_ell: Vec<Vec<f64>>,
     omega2: Vec<f64>,
     /// 1 / (1/Δt² + 2ξω/2Δt) per mode.
-    lhs_inv_modal: Vec<f64>,
+    lhs_inv_modal: Vec<Lane>,
     /// Per mode: u = α y + β y₋ + L Σ f ψ.
-    alpha: Vec<f64>,
-    beta: Vec<f64>,
+    alpha: Vec<Lane>,
+    beta: Vec<Lane>,
     vehicles: Vec<VehicleBlock>,
     /// Tyre contacts with c_t > 0: the rank of the damping update.
     damped: Vec<usize>,
@@ -85,7 +91,10 @@ pub struct CoupledStepper<'a> {
     d_curr: Vec<f64>,
     d_next: Vec<f64>,
     /// Σ f ψ over the contacts (r).
-    rhs: Vec<f64>,
+    rhs: Vec<Lane>,
+    /// The modal velocity and acceleration at tₙ (r).
+    y_rate: Vec<Lane>,
+    y_acc: Vec<Lane>,
     /// Per contact: ψ and ∂ψ/∂x.
     shapes: ContactShapes,
     /// Per contact: r, ṙ = v r'(x).
@@ -97,7 +106,7 @@ pub struct CoupledStepper<'a> {
     conv: Vec<f64>,
     u: Vec<f64>,
     /// Woodbury buffers: L∘ψ of the damped contacts (m×r), S (m×m), λ (m).
-    lpsi: Vec<f64>,
+    lpsi: Vec<Lane>,
     s: Vec<f64>,
     lambda: Vec<f64>,
     /// 1 / L_jj of S's Cholesky factor.
@@ -122,8 +131,9 @@ impl<'a> CoupledStepper<'a> {
             return Err(SolverError::TimeStep { dt });
         }
         let r = problem.mode_count();
+        let rl = lane_count(r);
         let nv = problem.vehicle_dof_count();
-        let n = r + nv;
+        let n = 4 * rl + nv;
         let nt = problem.contact_count();
         let contacts = problem.flat_contacts();
         let omega2: Vec<f64> = problem.modal.omega().iter().map(|w| w * w).collect();
@@ -133,10 +143,10 @@ impl<'a> CoupledStepper<'a> {
             .iter()
             .map(|c| 1.0 / (1.0 / (dt * dt) + c / (2.0 * dt)))
             .collect();
-        let alpha = (0..r)
+        let alpha: Vec<f64> = (0..r)
             .map(|j| lhs_inv_modal[j] * (2.0 * inv_dt2 - omega2[j]))
             .collect();
-        let beta = (0..r)
+        let beta: Vec<f64> = (0..r)
             .map(|j| lhs_inv_modal[j] * (two_xi_omega[j] * inv_2dt - inv_dt2))
             .collect();
         let mut vehicles = Vec::with_capacity(problem.traffic.len());
@@ -155,7 +165,7 @@ impl<'a> CoupledStepper<'a> {
             let g = &lhs_inv * &v.gravity;
             let nc = v.contacts.len();
             vehicles.push(VehicleBlock {
-                offset: r + offset,
+                offset: 4 * rl + offset,
                 ndv: v.dof_count(),
                 stiffness: row_major(&v.stiffness),
                 mass_inv: row_major(&mass_inv),
@@ -205,14 +215,15 @@ impl<'a> CoupledStepper<'a> {
             problem,
             dt,
             r,
+            rl,
             n,
             contacts,
             contact_y,
             lhs_inv_ell,
             omega2,
-            lhs_inv_modal,
-            alpha,
-            beta,
+            lhs_inv_modal: to_lanes(&lhs_inv_modal),
+            alpha: to_lanes(&alpha),
+            beta: to_lanes(&beta),
             vehicles,
             woodbury: (0..m).collect(),
             damped,
@@ -222,7 +233,9 @@ impl<'a> CoupledStepper<'a> {
             d_prev: vec![0.0; n],
             d_curr: vec![0.0; n],
             d_next: vec![0.0; n],
-            rhs: vec![0.0; r],
+            rhs: vec![[0.0; 4]; rl],
+            y_rate: vec![[0.0; 4]; rl],
+            y_acc: vec![[0.0; 4]; rl],
             shapes: ContactShapes::new(problem, dt),
             road: vec![0.0; nt],
             road_rate: vec![0.0; nt],
@@ -230,7 +243,7 @@ impl<'a> CoupledStepper<'a> {
             w: vec![0.0; nt],
             conv: vec![0.0; nt],
             u: vec![0.0; nt],
-            lpsi: vec![0.0; m * r],
+            lpsi: vec![[0.0; 4]; m * rl],
             s: vec![0.0; m * m],
             lambda: vec![0.0; m],
             inv_diag: vec![0.0; m],
@@ -244,7 +257,7 @@ impl<'a> CoupledStepper<'a> {
     /// δ₀ from static equilibrium, δ̇₀ = 0, δ̈₀ from the equation of motion and
     /// the starting value δ₋Δₜ = δ₀ − Δt δ̇₀ + Δt²/2 δ̈₀ (Figure 6, step 4.2).
     fn initialise(&mut self) {
-        self.update_contacts(self.step as f64 * self.dt);
+        self.update_contacts(Portable, self.step as f64 * self.dt);
         let r = self.r;
         let mut road = Vec::new();
         for (vi, run) in self.problem.traffic.iter().enumerate() {
@@ -289,7 +302,7 @@ impl<'a> CoupledStepper<'a> {
                 res[j] -= f * psi[j];
             }
             if c.is_tyre {
-                let o = r + c.dof_offset;
+                let o = 4 * self.rl + c.dof_offset;
                 for (k, l) in c.ell.iter().enumerate() {
                     res[o + k] += f * l;
                 }
@@ -313,7 +326,7 @@ impl<'a> CoupledStepper<'a> {
         let r = self.r;
         let mut s = dot(self.shapes.psi(ci), &v[..r]);
         if c.is_tyre {
-            let o = r + c.dof_offset;
+            let o = 4 * self.rl + c.dof_offset;
             s -= dot(&c.ell, &v[o..o + c.ndv]);
         }
         s
@@ -321,14 +334,14 @@ impl<'a> CoupledStepper<'a> {
 
     /// Contact positions, ψ, ∂ψ/∂x and roughness at time t.
     #[inline(always)]
-    fn update_contacts(&mut self, t: f64) {
+    fn update_contacts<W: Wide>(&mut self, w: W, t: f64) {
         let problem = self.problem;
         for ci in 0..self.contacts.len() {
             let c = &self.contacts[ci];
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = self.contact_y[ci];
-            let on = self.shapes.update(problem, ci, x, y);
+            let on = self.shapes.update(w, problem, ci, x, y);
             let (rough, rate) = problem.road_under(run, (x, y), self.dt);
             self.road[ci] = rough;
             self.road_rate[ci] = rate;
@@ -364,10 +377,17 @@ impl<'a> CoupledStepper<'a> {
         self.dt
     }
 
-    /// The two time levels held, δₙ₋₁ and δₙ (n = the next step's index):
-    /// the r modal coordinates, then each vehicle's dofs in problem order.
-    pub(crate) fn levels_mut(&mut self) -> (&mut [f64], &mut [f64]) {
-        (&mut self.d_prev, &mut self.d_curr)
+    /// One of the two time levels held, δₙ₋₁ (0) or δₙ (1), n = the next
+    /// step's index: the r modal coordinates, and each vehicle's dofs in
+    /// problem order.
+    pub(crate) fn level_parts_mut(&mut self, level: usize) -> (&mut [f64], &mut [f64]) {
+        let d = if level == 0 {
+            &mut self.d_prev
+        } else {
+            &mut self.d_curr
+        };
+        let (modal, vehicles) = d.split_at_mut(4 * self.rl);
+        (&mut modal[..self.r], vehicles)
     }
 
     /// The unilateral contact state, carried with the levels.
@@ -379,39 +399,39 @@ impl<'a> CoupledStepper<'a> {
     /// state at tₙ (whose central-difference velocity needs δₙ₊₁). Allocates nothing.
     pub fn step(&mut self) {
         #[cfg(target_arch = "x86_64")]
-        if crate::solver::simd::has_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { self.step_avx2() };
+        if let Some(avx2) = lanes::Avx2::detect() {
+            // SAFETY: the CPU supports AVX2 (the token exists).
+            unsafe { self.step_avx2(avx2) };
             return;
         }
-        self.step_body();
+        self.step_body(Portable);
     }
 
     /// [`Self::step_body`] compiled for AVX2 (same results, wider lanes:
     /// [`crate::solver::simd`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn step_avx2(&mut self) {
-        self.step_body();
+    unsafe fn step_avx2(&mut self, avx2: lanes::Avx2) {
+        self.step_body(avx2);
     }
 
     /// [`Self::step`]'s body, inlined into each instruction-set variant.
     #[inline(always)]
-    fn step_body(&mut self) {
-        let (r, dt) = (self.r, self.dt);
+    fn step_body<W: Wide>(&mut self, w: W) {
+        let dt = self.dt;
         let t = self.step as f64 * dt;
-        self.update_contacts(t);
+        self.update_contacts(w, t);
         let inv_2dt = 0.5 / dt;
 
         // Each contact's force coefficient f: the step adds f·g (tyre,
         // g = (ψ, −ℓ)) or −P ψ (force) to the right-hand side.
-        let (y, z) = self.d_curr.split_at(r);
-        let (yp, zp) = self.d_prev.split_at(r);
+        let (y, z) = split_levels(&self.d_curr, self.rl);
+        let (yp, zp) = split_levels(&self.d_prev, self.rl);
         for ci in 0..self.contacts.len() {
             let c = &self.contacts[ci];
             self.coef[ci] = if c.is_tyre {
-                let (psi, dpsi) = (self.shapes.psi(ci), self.shapes.dpsi(ci));
-                let (w, w_prev, dw) = dot4x3(psi, dpsi, y, yp);
+                let (psi, dpsi) = (self.shapes.psi_lanes(ci), self.shapes.dpsi_lanes(ci));
+                let (w, w_prev, dw) = lanes::dot3(w, psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
                 let o = c.dof_offset;
                 let u = dot(&c.ell, &z[o..o + c.ndv]);
@@ -427,13 +447,13 @@ impl<'a> CoupledStepper<'a> {
         }
 
         if self.contact.any_unilateral() {
-            self.unilateral_step(t);
+            self.unilateral_step(w, t);
             self.contact
                 .fill_snapshot(&mut self.snapshot, &self.compression);
             self.contact.relax();
         } else {
-            self.solve_next();
-            self.fill_snapshot(t);
+            self.solve_next(w);
+            self.fill_snapshot(w, t);
         }
         std::mem::swap(&mut self.d_prev, &mut self.d_curr);
         std::mem::swap(&mut self.d_curr, &mut self.d_next);
@@ -443,21 +463,23 @@ impl<'a> CoupledStepper<'a> {
     /// δₙ₊₁ from the step's force coefficients: the predictor u = B⁻¹ rhs,
     /// then the Woodbury correction of the damped contacts in the update.
     #[inline(always)]
-    fn solve_next(&mut self) {
-        let r = self.r;
+    fn solve_next<W: Wide>(&mut self, w: W) {
+        let rl = self.rl;
         // Predictor u = B⁻¹ rhs with B the block-diagonal part.
-        self.rhs.fill(0.0);
+        self.rhs.fill([0.0; 4]);
         for ci in 0..self.contacts.len() {
-            let f = self.coef[ci];
-            for (acc, p) in self.rhs.iter_mut().zip(self.shapes.psi(ci)) {
-                *acc += f * p;
-            }
+            lanes::axpy(w, self.coef[ci], self.shapes.psi_lanes(ci), &mut self.rhs);
         }
-        for j in 0..r {
-            self.d_next[j] = self.alpha[j] * self.d_curr[j]
-                + self.beta[j] * self.d_prev[j]
-                + self.lhs_inv_modal[j] * self.rhs[j];
-        }
+        let (y, _) = split_levels(&self.d_curr, rl);
+        let (yp, _) = split_levels(&self.d_prev, rl);
+        let (yn, _) = split_levels_mut(&mut self.d_next, rl);
+        lanes::combine3(
+            w,
+            (&self.alpha, y),
+            (&self.beta, yp),
+            (&self.lhs_inv_modal, &self.rhs),
+            yn,
+        );
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let out = &mut self.d_next[o..o + k];
@@ -477,7 +499,7 @@ impl<'a> CoupledStepper<'a> {
             }
         }
         if !self.woodbury.is_empty() {
-            self.woodbury_correction();
+            self.woodbury_correction(w);
         }
     }
 
@@ -488,7 +510,7 @@ impl<'a> CoupledStepper<'a> {
     /// without it. Contacts only leave the set within a step, so this ends
     /// after at most nt + 1 solves.
     #[inline(always)]
-    fn unilateral_step(&mut self, t: f64) {
+    fn unilateral_step<W: Wide>(&mut self, w: W, t: f64) {
         for ci in 0..self.contacts.len() {
             if self.contacts[ci].is_tyre {
                 self.compression[ci] = self.w[ci] + self.road[ci] - self.u[ci];
@@ -497,8 +519,8 @@ impl<'a> CoupledStepper<'a> {
         self.contact.close_gaps(&self.compression);
         loop {
             self.drop_inactive();
-            self.solve_next();
-            self.fill_snapshot(t);
+            self.solve_next(w);
+            self.fill_snapshot(w, t);
             if !self
                 .contact
                 .release_tensile(&self.snapshot.contact_force, &self.compression)
@@ -528,33 +550,28 @@ impl<'a> CoupledStepper<'a> {
     /// δ₊ = u − W (D⁻¹ + Gᵀ W)⁻¹ Gᵀ u with W = B⁻¹ G = (L∘ψ, −B_v⁻¹ℓ),
     /// D = diag(c_t/2Δt): the exact solve of the rank-m tyre-damping update.
     #[inline(always)]
-    fn woodbury_correction(&mut self) {
-        let r = self.r;
+    fn woodbury_correction<W: Wide>(&mut self, w: W) {
+        let rl = self.rl;
         // S is formed on the contacts in the update (`woodbury`, all damped
         // ones unless some separated) with stride m; `s_const` has stride m_all.
         let (m, m_all) = (self.woodbury.len(), self.damped.len());
         for (a, &pa) in self.woodbury.iter().enumerate() {
-            let ca = self.damped[pa];
-            let psi = self.shapes.psi(ca);
-            for ((lp, &l), &p) in self.lpsi[a * r..(a + 1) * r]
-                .iter_mut()
-                .zip(&self.lhs_inv_modal)
-                .zip(psi)
-            {
-                *lp = l * p;
-            }
+            let psi = self.shapes.psi_lanes(self.damped[pa]);
+            let lpsi = &mut self.lpsi[a * rl..(a + 1) * rl];
+            lanes::product(w, &self.lhs_inv_modal, psi, lpsi);
         }
         for (a, &pa) in self.woodbury.iter().enumerate() {
             let ca = self.damped[pa];
-            let psi = self.shapes.psi(ca);
+            let psi = self.shapes.psi_lanes(ca);
             for b in 0..=a {
                 let pb = self.woodbury[b];
-                self.s[a * m + b] =
-                    self.s_const[pa * m_all + pb] + dot4(psi, &self.lpsi[b * r..(b + 1) * r]);
+                self.s[a * m + b] = self.s_const[pa * m_all + pb]
+                    + lanes::dot(w, psi, &self.lpsi[b * rl..(b + 1) * rl]);
             }
             let c = &self.contacts[ca];
-            let o = r + c.dof_offset;
-            self.lambda[a] = dot4(psi, &self.d_next[..r]) - dot(&c.ell, &self.d_next[o..o + c.ndv]);
+            let (yn, zn) = split_levels(&self.d_next, rl);
+            let o = c.dof_offset;
+            self.lambda[a] = lanes::dot(w, psi, yn) - dot(&c.ell, &zn[o..o + c.ndv]);
         }
         // S is symmetric positive definite (D⁻¹ > 0, B⁻¹ SPD); the in-place
         // Cholesky reads its lower triangle only and cannot fail for physical
@@ -567,15 +584,12 @@ impl<'a> CoupledStepper<'a> {
         }
         for b in 0..m {
             let lb = self.lambda[b];
-            for (d, w) in self.d_next[..r]
-                .iter_mut()
-                .zip(&self.lpsi[b * r..(b + 1) * r])
-            {
-                *d -= lb * w;
-            }
+            let (yn, zn) = split_levels_mut(&mut self.d_next, rl);
+            // y − λ w, as y + (−λ) w: the same bits.
+            lanes::axpy(w, -lb, &self.lpsi[b * rl..(b + 1) * rl], yn);
             let cb = self.damped[self.woodbury[b]];
-            let o = r + self.contacts[cb].dof_offset;
-            for (d, w) in self.d_next[o..].iter_mut().zip(&self.lhs_inv_ell[cb]) {
+            let o = self.contacts[cb].dof_offset;
+            for (d, w) in zn[o..].iter_mut().zip(&self.lhs_inv_ell[cb]) {
                 *d += lb * w;
             }
         }
@@ -583,25 +597,26 @@ impl<'a> CoupledStepper<'a> {
 
     /// Complete state at tₙ from δₙ₋₁, δₙ, δₙ₊₁.
     #[inline(always)]
-    fn fill_snapshot(&mut self, t: f64) {
-        let (r, dt) = (self.r, self.dt);
+    fn fill_snapshot<W: Wide>(&mut self, w: W, t: f64) {
+        let (r, rl, dt) = (self.r, self.rl, self.dt);
         let (inv_2dt, inv_dt2) = (0.5 / dt, 1.0 / (dt * dt));
         let snap = &mut self.snapshot;
         snap.time = t;
         snap.step = self.step;
-        let (y, z) = self.d_curr.split_at(r);
-        let (yp, zp) = self.d_prev.split_at(r);
-        let (yn, zn) = self.d_next.split_at(r);
-        snap.q.copy_from_slice(y);
+        let (y, z) = split_levels(&self.d_curr, rl);
+        let (yp, zp) = split_levels(&self.d_prev, rl);
+        let (yn, zn) = split_levels(&self.d_next, rl);
+        snap.q.copy_from_slice(&y.as_flattened()[..r]);
         snap.z.copy_from_slice(z);
-        central_differences(
-            y,
-            yp,
-            yn,
+        lanes::central_differences(
+            w,
+            (yp, y, yn),
             (inv_2dt, inv_dt2),
-            &mut snap.q_dot,
-            &mut snap.q_ddot,
+            &mut self.y_rate,
+            &mut self.y_acc,
         );
+        snap.q_dot.copy_from_slice(&self.y_rate.as_flattened()[..r]);
+        snap.q_ddot.copy_from_slice(&self.y_acc.as_flattened()[..r]);
         central_differences(
             z,
             zp,
@@ -612,17 +627,17 @@ impl<'a> CoupledStepper<'a> {
         );
         for (ci, c) in self.contacts.iter().enumerate() {
             snap.contact_force[ci] = if c.is_tyre {
-                let psi = self.shapes.psi(ci);
-                let w = self.w[ci];
-                snap.deck_displacement[ci] = w;
-                snap.gap[ci] = (self.u[ci] - w - self.road[ci]).max(0.0);
-                let w_dot = dot4(psi, &snap.q_dot) + self.conv[ci];
+                let psi = self.shapes.psi_lanes(ci);
+                let deck = self.w[ci];
+                snap.deck_displacement[ci] = deck;
+                snap.gap[ci] = (self.u[ci] - deck - self.road[ci]).max(0.0);
+                let w_dot = lanes::dot(w, psi, &self.y_rate) + self.conv[ci];
                 let o = c.dof_offset;
                 let u_dot = dot(&c.ell, &snap.z_dot[o..o + c.ndv]);
-                c.kt * (w + self.road[ci] - self.u[ci])
+                c.kt * (deck + self.road[ci] - self.u[ci])
                     + c.ct * (w_dot + self.road_rate[ci] - u_dot)
             } else {
-                snap.deck_displacement[ci] = dot4(self.shapes.psi(ci), y);
+                snap.deck_displacement[ci] = lanes::dot(w, self.shapes.psi_lanes(ci), y);
                 c.load
             };
         }
@@ -632,6 +647,20 @@ impl<'a> CoupledStepper<'a> {
     pub fn snapshot(&self) -> &Snapshot {
         &self.snapshot
     }
+}
+
+/// A level δ as its modal lanes and its vehicle dofs.
+#[inline(always)]
+fn split_levels(d: &[f64], rl: usize) -> (&[Lane], &[f64]) {
+    let (modal, vehicles) = d.split_at(4 * rl);
+    (modal.as_chunks::<4>().0, vehicles)
+}
+
+/// [`split_levels`] for writing.
+#[inline(always)]
+fn split_levels_mut(d: &mut [f64], rl: usize) -> (&mut [Lane], &mut [f64]) {
+    let (modal, vehicles) = d.split_at_mut(4 * rl);
+    (modal.as_chunks_mut::<4>().0, vehicles)
 }
 
 /// Velocity (x₊ − x₋)/2Δt and acceleration (x₊ − 2x + x₋)/Δt² of every entry,
@@ -706,6 +735,7 @@ fn solve_small(l: &[f64], inv_diag: &[f64], b: &mut [f64], m: usize) {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::CoupledStepper;
+    use crate::solver::lanes::{Avx2, Portable};
     use crate::solver::simd::{has_avx2, testing};
 
     /// The AVX2 copy of the step gives the scalar copy's bits on every step
@@ -721,10 +751,11 @@ mod tests {
             let p = &sc.model.problem;
             let mut scalar = CoupledStepper::new(p, sc.dt).expect("stepper");
             let mut wide = CoupledStepper::new(p, sc.dt).expect("stepper");
+            let avx2 = Avx2::detect().expect("AVX2 (checked above)");
             for _ in 0..=sc.steps {
-                scalar.step_body();
+                scalar.step_body(Portable);
                 // SAFETY: the CPU supports AVX2 (checked above).
-                unsafe { wide.step_avx2() };
+                unsafe { wide.step_avx2(avx2) };
                 testing::assert_same_bits(scalar.snapshot(), wide.snapshot(), config);
             }
         }

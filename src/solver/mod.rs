@@ -7,6 +7,7 @@ mod contact_shape;
 pub mod coupled;
 mod dense;
 pub mod implicit;
+mod lanes;
 pub mod probe;
 pub mod problem;
 mod simd;

@@ -463,7 +463,9 @@ impl<'a> ImplicitStepper<'a> {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
-            let on = self.shapes.update(problem, ci, x, y);
+            let on = self
+                .shapes
+                .update(crate::solver::lanes::Portable, problem, ci, x, y);
             let (rough, rate) = problem.road_under(run, (x, y), self.dt);
             self.road[ci] = rough;
             self.road_rate[ci] = rate;

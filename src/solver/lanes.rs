@@ -1,0 +1,278 @@
+//! Modal vectors stored as four-lane chunks, zero-padded to a whole chunk.
+//!
+//! The steppers' r-long loops are short (r = 10…40), so a loop over plain
+//! `f64` slices spends more on its scalar remainder, its aliasing checks and
+//! its bounds checks than on the arithmetic. Stored as `[f64; 4]` chunks, every
+//! loop runs whole chunks (one AVX2 operation each, or two SSE2 ones) and
+//! nothing else. The padding entries are zero in every vector, so they add
+//! nothing to a sum and stay zero through every update.
+//!
+//! The sums keep [`crate::solver::dense::dot4`]'s order (entry k in lane
+//! k mod 4, lanes added pairwise at the end), so a stepper moved to lanes
+//! gives the same bits as before.
+
+/// Four consecutive entries of a modal vector.
+pub(crate) type Lane = [f64; 4];
+
+/// Chunks holding `r` entries.
+#[inline]
+pub(crate) fn lane_count(r: usize) -> usize {
+    r.div_ceil(4)
+}
+
+/// `values` copied into zero-padded chunks.
+pub(crate) fn to_lanes(values: &[f64]) -> Vec<Lane> {
+    let mut out = vec![[0.0; 4]; lane_count(values.len())];
+    out.as_flattened_mut()[..values.len()].copy_from_slice(values);
+    out
+}
+
+/// One four-lane register and the operations the kernels need, for the
+/// instruction set a step is compiled for. [`Portable`] runs anywhere;
+/// [`Avx2`] is one AVX register per lane (obtained only where the CPU has
+/// it). Both round every operation alike (no fused multiply–add), so a
+/// kernel gives the same bits with either.
+pub(crate) trait Wide: Copy {
+    type V: Copy;
+    fn load(self, p: &Lane) -> Self::V;
+    fn store(self, p: &mut Lane, v: Self::V);
+    fn splat(self, x: f64) -> Self::V;
+    fn add(self, a: Self::V, b: Self::V) -> Self::V;
+    fn sub(self, a: Self::V, b: Self::V) -> Self::V;
+    fn mul(self, a: Self::V, b: Self::V) -> Self::V;
+    /// (v₀ + v₂) + (v₁ + v₃).
+    fn sum(self, v: Self::V) -> f64;
+}
+
+/// Plain `f64` arithmetic, lane by lane.
+#[derive(Clone, Copy)]
+pub(crate) struct Portable;
+
+impl Wide for Portable {
+    type V = Lane;
+    #[inline(always)]
+    fn load(self, p: &Lane) -> Lane {
+        *p
+    }
+    #[inline(always)]
+    fn store(self, p: &mut Lane, v: Lane) {
+        *p = v;
+    }
+    #[inline(always)]
+    fn splat(self, x: f64) -> Lane {
+        [x; 4]
+    }
+    #[inline(always)]
+    fn add(self, a: Lane, b: Lane) -> Lane {
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+    }
+    #[inline(always)]
+    fn sub(self, a: Lane, b: Lane) -> Lane {
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
+    }
+    #[inline(always)]
+    fn mul(self, a: Lane, b: Lane) -> Lane {
+        [a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]]
+    }
+    #[inline(always)]
+    fn sum(self, v: Lane) -> f64 {
+        (v[0] + v[2]) + (v[1] + v[3])
+    }
+}
+
+/// AVX registers. A value exists only where the CPU runs AVX2
+/// ([`Avx2::detect`]), which is what makes its intrinsics sound to call;
+/// they are inlined into the callers compiled with `target_feature(avx2)`.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct Avx2(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx2 {
+    /// The token, if this CPU runs AVX2.
+    #[inline]
+    pub(crate) fn detect() -> Option<Self> {
+        crate::solver::simd::has_avx2().then_some(Self(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Avx2, Lane, Wide};
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        _mm256_sub_pd,
+    };
+
+    // SAFETY (every block below): an `Avx2` exists only on a CPU with AVX2
+    // (`Avx2::detect`), and `Lane` is four contiguous f64 (unaligned
+    // loads and stores).
+    impl Wide for Avx2 {
+        type V = __m256d;
+        #[inline(always)]
+        fn load(self, p: &Lane) -> __m256d {
+            unsafe { _mm256_loadu_pd(p.as_ptr()) }
+        }
+        #[inline(always)]
+        fn store(self, p: &mut Lane, v: __m256d) {
+            unsafe { _mm256_storeu_pd(p.as_mut_ptr(), v) }
+        }
+        #[inline(always)]
+        fn splat(self, x: f64) -> __m256d {
+            unsafe { _mm256_set1_pd(x) }
+        }
+        #[inline(always)]
+        fn add(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_add_pd(a, b) }
+        }
+        #[inline(always)]
+        fn sub(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_sub_pd(a, b) }
+        }
+        #[inline(always)]
+        fn mul(self, a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_mul_pd(a, b) }
+        }
+        #[inline(always)]
+        fn sum(self, v: __m256d) -> f64 {
+            let mut out = [0.0; 4];
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
+            (out[0] + out[2]) + (out[1] + out[3])
+        }
+    }
+}
+
+/// aᵀb.
+#[inline(always)]
+pub(crate) fn dot<W: Wide>(w: W, a: &[Lane], b: &[Lane]) -> f64 {
+    let mut acc = w.splat(0.0);
+    for (p, q) in a.iter().zip(b) {
+        acc = w.add(acc, w.mul(w.load(p), w.load(q)));
+    }
+    w.sum(acc)
+}
+
+/// (aᵀx, aᵀy, bᵀx) in one pass.
+#[inline(always)]
+pub(crate) fn dot3<W: Wide>(
+    w: W,
+    a: &[Lane],
+    b: &[Lane],
+    x: &[Lane],
+    y: &[Lane],
+) -> (f64, f64, f64) {
+    let (mut ax, mut ay, mut bx) = (w.splat(0.0), w.splat(0.0), w.splat(0.0));
+    for (((p, q), u), v) in a.iter().zip(b).zip(x).zip(y) {
+        let (p, u) = (w.load(p), w.load(u));
+        ax = w.add(ax, w.mul(p, u));
+        ay = w.add(ay, w.mul(p, w.load(v)));
+        bx = w.add(bx, w.mul(w.load(q), u));
+    }
+    (w.sum(ax), w.sum(ay), w.sum(bx))
+}
+
+/// y += s · x.
+#[inline(always)]
+pub(crate) fn axpy<W: Wide>(w: W, s: f64, x: &[Lane], y: &mut [Lane]) {
+    let s = w.splat(s);
+    for (p, q) in y.iter_mut().zip(x) {
+        w.store(p, w.add(w.load(p), w.mul(s, w.load(q))));
+    }
+}
+
+/// out = a ∘ b (entry by entry).
+#[inline(always)]
+pub(crate) fn product<W: Wide>(w: W, a: &[Lane], b: &[Lane], out: &mut [Lane]) {
+    for ((o, p), q) in out.iter_mut().zip(a).zip(b) {
+        w.store(o, w.mul(w.load(p), w.load(q)));
+    }
+}
+
+/// out = a ∘ x + b ∘ y + c ∘ z, summed in that order.
+#[inline(always)]
+pub(crate) fn combine3<W: Wide>(
+    w: W,
+    (a, x): (&[Lane], &[Lane]),
+    (b, y): (&[Lane], &[Lane]),
+    (c, z): (&[Lane], &[Lane]),
+    out: &mut [Lane],
+) {
+    let terms = a.iter().zip(x).zip(b.iter().zip(y)).zip(c.iter().zip(z));
+    for (o, (((a, x), (b, y)), (c, z))) in out.iter_mut().zip(terms) {
+        let ax = w.mul(w.load(a), w.load(x));
+        let by = w.mul(w.load(b), w.load(y));
+        w.store(o, w.add(w.add(ax, by), w.mul(w.load(c), w.load(z))));
+    }
+}
+
+/// out = c₀ + ξ(c₁ + ξ(c₂ + ξ c₃)), lane by lane.
+#[inline(always)]
+pub(crate) fn cubic<W: Wide>(w: W, [c0, c1, c2, c3]: [&[Lane]; 4], xi: f64, out: &mut [Lane]) {
+    let x = w.splat(xi);
+    let coefs = c0.iter().zip(c1).zip(c2.iter().zip(c3));
+    for (o, ((a0, a1), (a2, a3))) in out.iter_mut().zip(coefs) {
+        let acc = w.add(w.load(a2), w.mul(x, w.load(a3)));
+        let acc = w.add(w.load(a1), w.mul(x, acc));
+        w.store(o, w.add(w.load(a0), w.mul(x, acc)));
+    }
+}
+
+/// out = c₀ + ξ(c₁ + ξ c₂), lane by lane.
+#[inline(always)]
+pub(crate) fn quadratic<W: Wide>(w: W, [c0, c1, c2]: [&[Lane]; 3], xi: f64, out: &mut [Lane]) {
+    let x = w.splat(xi);
+    for (o, ((a0, a1), a2)) in out.iter_mut().zip(c0.iter().zip(c1).zip(c2)) {
+        let acc = w.add(w.load(a1), w.mul(x, w.load(a2)));
+        w.store(o, w.add(w.load(a0), w.mul(x, acc)));
+    }
+}
+
+/// Central differences of three levels: velocity (x₊ − x₋)/2Δt and
+/// acceleration (x₊ − 2x + x₋)/Δt², `scale` = (1/2Δt, 1/Δt²).
+#[inline(always)]
+pub(crate) fn central_differences<W: Wide>(
+    w: W,
+    (prev, x, next): (&[Lane], &[Lane], &[Lane]),
+    (inv_2dt, inv_dt2): (f64, f64),
+    vel: &mut [Lane],
+    acc: &mut [Lane],
+) {
+    let (h1, h2, two) = (w.splat(inv_2dt), w.splat(inv_dt2), w.splat(2.0));
+    let levels = prev.iter().zip(x).zip(next);
+    for ((v, a), ((p, x), n)) in vel.iter_mut().zip(acc.iter_mut()).zip(levels) {
+        let (p, x, n) = (w.load(p), w.load(x), w.load(n));
+        w.store(v, w.mul(w.sub(n, p), h1));
+        w.store(a, w.mul(w.add(w.sub(n, w.mul(two, x)), p), h2));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{dot, dot3, to_lanes, Portable};
+    use crate::solver::dense::{dot4, dot4x3};
+
+    /// The lane sums give dot4's bits for lengths on and off a chunk.
+    #[test]
+    fn lane_sums_give_the_bits_of_the_four_lane_dots() {
+        for n in [1, 3, 4, 7, 10, 20, 23] {
+            let a: Vec<f64> = (0..n).map(|k| (k as f64 * 0.37).sin() * 1e3).collect();
+            let b: Vec<f64> = (0..n).map(|k| (k as f64 * 1.91).cos() / 7.0).collect();
+            let c: Vec<f64> = (0..n).map(|k| 1.0 / (k as f64 + 0.3)).collect();
+            let d: Vec<f64> = (0..n).map(|k| (k as f64).sqrt() - 2.0).collect();
+            let (la, lb, lc, ld) = (to_lanes(&a), to_lanes(&b), to_lanes(&c), to_lanes(&d));
+            let w = Portable;
+            assert_eq!(
+                dot(w, &la, &lb).to_bits(),
+                dot4(&a, &b).to_bits(),
+                "n = {n}"
+            );
+            let (x, y, z) = dot3(w, &la, &lb, &lc, &ld);
+            let (u, v, w) = dot4x3(&a, &b, &c, &d);
+            assert_eq!(
+                [x, y, z].map(f64::to_bits),
+                [u, v, w].map(f64::to_bits),
+                "n = {n}"
+            );
+        }
+    }
+}
