@@ -82,15 +82,7 @@ impl Resumable for crate::solver::implicit::ImplicitStepper<'_> {
         4
     }
     fn level_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64]) {
-        let r = self.bridge_len();
-        let [d, v, a, n] = self.levels_mut();
-        let level = match i {
-            0 => d,
-            1 => v,
-            2 => a,
-            _ => n,
-        };
-        level.split_at_mut(r)
+        self.level_parts_mut(i)
     }
     fn contact_level_count(&self) -> usize {
         1

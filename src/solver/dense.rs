@@ -32,8 +32,9 @@ pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3])
 }
 
-/// (aᵀx, aᵀy, bᵀx) in one pass over a, b, x, y, each summed as [`dot4`].
-#[inline(always)]
+/// (aᵀx, aᵀy, bᵀx) in one pass over a, b, x, y, each summed as [`dot4`]
+/// (the reference the lane kernels are tested against).
+#[cfg(test)]
 pub(crate) fn dot4x3(a: &[f64], b: &[f64], x: &[f64], y: &[f64]) -> (f64, f64, f64) {
     let n = a.len().min(b.len()).min(x.len()).min(y.len());
     let (a, b, x, y) = (&a[..n], &b[..n], &x[..n], &y[..n]);

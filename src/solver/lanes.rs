@@ -188,6 +188,37 @@ pub(crate) fn product<W: Wide>(w: W, a: &[Lane], b: &[Lane], out: &mut [Lane]) {
     }
 }
 
+/// x ← b ∘ x.
+#[inline(always)]
+pub(crate) fn scale<W: Wide>(w: W, b: &[Lane], x: &mut [Lane]) {
+    for (p, q) in x.iter_mut().zip(b) {
+        w.store(p, w.mul(w.load(p), w.load(q)));
+    }
+}
+
+/// out = x + s · y.
+#[inline(always)]
+pub(crate) fn add_scaled<W: Wide>(w: W, x: &[Lane], s: f64, y: &[Lane], out: &mut [Lane]) {
+    let s = w.splat(s);
+    for ((o, p), q) in out.iter_mut().zip(x).zip(y) {
+        w.store(o, w.add(w.load(p), w.mul(s, w.load(q))));
+    }
+}
+
+/// out = a ∘ x + b ∘ y.
+#[inline(always)]
+pub(crate) fn combine2<W: Wide>(
+    w: W,
+    (a, x): (&[Lane], &[Lane]),
+    (b, y): (&[Lane], &[Lane]),
+    out: &mut [Lane],
+) {
+    for (o, ((a, x), (b, y))) in out.iter_mut().zip(a.iter().zip(x).zip(b.iter().zip(y))) {
+        let ax = w.mul(w.load(a), w.load(x));
+        w.store(o, w.add(ax, w.mul(w.load(b), w.load(y))));
+    }
+}
+
 /// out = a ∘ x + b ∘ y + c ∘ z, summed in that order.
 #[inline(always)]
 pub(crate) fn combine3<W: Wide>(

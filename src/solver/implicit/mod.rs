@@ -73,7 +73,8 @@ pub mod time_step;
 
 use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::contact_shape::ContactShapes;
-use crate::solver::dense::{dot, dot4, dot4x3, mat_vec_add, row_major};
+use crate::solver::dense::{dot, mat_vec_add, row_major};
+use crate::solver::lanes::{self, lane_count, to_lanes, Lane, Portable, Wide};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
 
@@ -139,12 +140,15 @@ pub struct ImplicitStepper<'a> {
     dt: f64,
     params: AlphaParameters,
     r: usize,
+    /// Lanes of the modal part ([`crate::solver::lanes`]); each level's
+    /// vehicle dofs start at `4 * rl`.
+    rl: usize,
     n: usize,
     contacts: Vec<ContactRef>,
-    omega2: Vec<f64>,
-    two_xi_omega: Vec<f64>,
+    omega2: Vec<Lane>,
+    two_xi_omega: Vec<Lane>,
     /// B_r⁻¹ per mode.
-    b_inv_modal: Vec<f64>,
+    b_inv_modal: Vec<Lane>,
     vehicles: Vec<VehicleBlock>,
     /// Indices of the tyre contacts: the columns of G and U.
     tyres: Vec<usize>,
@@ -188,8 +192,8 @@ pub struct ImplicitStepper<'a> {
     road_rate: Vec<f64>,
     /// Woodbury buffers: B_r⁻¹ψ_b (m×r), ψ̂ₐ = ψₐ + σₐ∂ψₐ/∂x (m×r), S (m×m),
     /// pivots, λ (m).
-    wr: Vec<f64>,
-    psi_hat: Vec<f64>,
+    wr: Vec<Lane>,
+    psi_hat: Vec<Lane>,
     s: Vec<f64>,
     pivots: Vec<usize>,
     lambda: Vec<f64>,
@@ -236,13 +240,14 @@ impl<'a> ImplicitStepper<'a> {
         } = params;
         let (cm, cf) = (1.0 - alpha_m, 1.0 - alpha_f);
         let r = problem.mode_count();
+        let rl = lane_count(r);
         let nv = problem.vehicle_dof_count();
-        let n = r + nv;
+        let n = 4 * rl + nv;
         let nt = problem.contact_count();
         let contacts = problem.flat_contacts();
         let omega2: Vec<f64> = problem.modal.omega().iter().map(|w| w * w).collect();
         let two_xi_omega = problem.two_xi_omega.clone();
-        let b_inv_modal = omega2
+        let b_inv_modal: Vec<f64> = omega2
             .iter()
             .zip(&two_xi_omega)
             .map(|(w2, c)| 1.0 / (cm + cf * (gamma * dt * c + beta * dt * dt * w2)))
@@ -256,7 +261,7 @@ impl<'a> ImplicitStepper<'a> {
                 what: "vehicle block (1−α_m)M_v + (1−α_f)(γΔt C_v + βΔt² K_v)",
             })?;
             vehicles.push(VehicleBlock {
-                offset: r + offset,
+                offset: 4 * rl + offset,
                 ndv: v.dof_count(),
                 mass: row_major(&v.mass),
                 damping: row_major(&v.damping),
@@ -316,11 +321,12 @@ impl<'a> ImplicitStepper<'a> {
             dt,
             params,
             r,
+            rl,
             n,
             contacts,
-            omega2,
-            two_xi_omega,
-            b_inv_modal,
+            omega2: to_lanes(&omega2),
+            two_xi_omega: to_lanes(&two_xi_omega),
+            b_inv_modal: to_lanes(&b_inv_modal),
             vehicles,
             tyres,
             woodbury: (0..m).collect(),
@@ -345,8 +351,8 @@ impl<'a> ImplicitStepper<'a> {
             shapes: ContactShapes::new(problem, dt),
             road: vec![0.0; nt],
             road_rate: vec![0.0; nt],
-            wr: vec![0.0; m * r],
-            psi_hat: vec![0.0; m * r],
+            wr: vec![[0.0; 4]; m * rl],
+            psi_hat: vec![[0.0; 4]; m * rl],
             s: vec![0.0; m * m],
             pivots: vec![0; m],
             lambda: vec![0.0; m],
@@ -361,7 +367,7 @@ impl<'a> ImplicitStepper<'a> {
 
     /// δ₀ from static equilibrium on the road, δ̇₀ = 0, a₀ = −M⁻¹N(0, δ₀, 0).
     fn initialise(&mut self) {
-        self.update_contacts(self.step as f64 * self.dt);
+        self.update_contacts(Portable, self.step as f64 * self.dt);
         let mut road = Vec::new();
         for (vi, run) in self.problem.traffic.iter().enumerate() {
             road.clear();
@@ -386,7 +392,14 @@ impl<'a> ImplicitStepper<'a> {
         let mut res = std::mem::take(&mut self.n_prev);
         let mut force = std::mem::take(&mut self.force);
         let mut deck_w = std::mem::take(&mut self.deck_w);
-        self.residual_into(&self.d, &self.v, &mut res, &mut force, &mut deck_w);
+        self.residual_into(
+            Portable,
+            &self.d,
+            &self.v,
+            &mut res,
+            &mut force,
+            &mut deck_w,
+        );
         self.deck_w = deck_w;
         for j in 0..r {
             self.a[j] = -res[j];
@@ -432,7 +445,7 @@ impl<'a> ImplicitStepper<'a> {
             &self.contacts,
             &self.deck_w,
             &self.road,
-            &self.d[self.r..],
+            &self.d[4 * self.rl..],
             &mut self.compression_held,
         );
     }
@@ -457,15 +470,13 @@ impl<'a> ImplicitStepper<'a> {
 
     /// Contact positions, ψ, ∂ψ/∂x and roughness at time t.
     #[inline(always)]
-    fn update_contacts(&mut self, t: f64) {
+    fn update_contacts<W: Wide>(&mut self, w: W, t: f64) {
         let problem = self.problem;
         for (ci, c) in self.contacts.iter().enumerate() {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
             let y = run.contact_y(c.local);
-            let on = self
-                .shapes
-                .update(crate::solver::lanes::Portable, problem, ci, x, y);
+            let on = self.shapes.update(w, problem, ci, x, y);
             let (rough, rate) = problem.road_under(run, (x, y), self.dt);
             self.road[ci] = rough;
             self.road_rate[ci] = rate;
@@ -479,17 +490,25 @@ impl<'a> ImplicitStepper<'a> {
     /// The contact forces fᵢ and deck displacements wᵢ = ψᵢᵀy at (d, v) and
     /// the contact data held (one fused pass over ψ, ∂ψ/∂x per contact).
     #[inline(always)]
-    fn forces_into(&self, d: &[f64], v: &[f64], force: &mut [f64], deck_w: &mut [f64]) {
-        let r = self.r;
+    fn forces_into<W: Wide>(
+        &self,
+        wide: W,
+        d: &[f64],
+        v: &[f64],
+        force: &mut [f64],
+        deck_w: &mut [f64],
+    ) {
+        let rp = 4 * self.rl;
+        let (dm, vm) = (modal(d, self.rl), modal(v, self.rl));
         for (ci, c) in self.contacts.iter().enumerate() {
-            let psi = self.shapes.psi(ci);
-            let dpsi = self.shapes.dpsi(ci);
-            let (w, w_dot, slope) = dot4x3(psi, dpsi, &d[..r], &v[..r]);
+            let psi = self.shapes.psi_lanes(ci);
+            let dpsi = self.shapes.dpsi_lanes(ci);
+            let (w, w_dot, slope) = lanes::dot3(wide, psi, dpsi, dm, vm);
             deck_w[ci] = w;
             force[ci] = if !self.contact.is_active(ci) {
                 0.0
             } else if c.is_tyre {
-                let o = r + c.dof_offset;
+                let o = rp + c.dof_offset;
                 let u = dot(&c.ell, &d[o..o + c.ndv]);
                 let u_dot = dot(&c.ell, &v[o..o + c.ndv]);
                 let conv = self.vehicles[c.vehicle].velocity * slope;
@@ -502,22 +521,22 @@ impl<'a> ImplicitStepper<'a> {
 
     /// out = N(t, d, v) at the contact data held, and the contact forces fᵢ.
     #[inline(always)]
-    fn residual_into(
+    fn residual_into<W: Wide>(
         &self,
+        w: W,
         d: &[f64],
         v: &[f64],
         out: &mut [f64],
         force: &mut [f64],
         deck_w: &mut [f64],
     ) {
-        let r = self.r;
-        for ((o, (c, w2)), (vj, dj)) in out[..r]
-            .iter_mut()
-            .zip(self.two_xi_omega.iter().zip(&self.omega2))
-            .zip(v[..r].iter().zip(&d[..r]))
-        {
-            *o = c * vj + w2 * dj;
-        }
+        let (rl, rp) = (self.rl, 4 * self.rl);
+        lanes::combine2(
+            w,
+            (&self.two_xi_omega, modal(v, rl)),
+            (&self.omega2, modal(d, rl)),
+            modal_mut(out, rl),
+        );
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let seg = &mut out[o..o + k];
@@ -527,15 +546,12 @@ impl<'a> ImplicitStepper<'a> {
                     + dot(&vb.stiffness[i * k..(i + 1) * k], &d[o..o + k]);
             }
         }
-        self.forces_into(d, v, force, deck_w);
+        self.forces_into(w, d, v, force, deck_w);
         for (ci, c) in self.contacts.iter().enumerate() {
-            let psi = self.shapes.psi(ci);
             let f = force[ci];
-            for (o, p) in out[..r].iter_mut().zip(psi) {
-                *o += f * p;
-            }
+            lanes::axpy(w, f, self.shapes.psi_lanes(ci), modal_mut(out, rl));
             if c.is_tyre {
-                let o = r + c.dof_offset;
+                let o = rp + c.dof_offset;
                 for (k, l) in c.ell.iter().enumerate() {
                     out[o + k] -= f * l;
                 }
@@ -553,10 +569,17 @@ impl<'a> ImplicitStepper<'a> {
         self.params
     }
 
-    /// The state held, d, v, a and Nₙ (each the r modal coordinates, then
-    /// each vehicle's dofs in problem order).
-    pub(crate) fn levels_mut(&mut self) -> [&mut [f64]; 4] {
-        [&mut self.d, &mut self.v, &mut self.a, &mut self.n_prev]
+    /// One level of the state held, d (0), v (1), a (2) or Nₙ (3): the r
+    /// modal coordinates, and each vehicle's dofs in problem order.
+    pub(crate) fn level_parts_mut(&mut self, level: usize) -> (&mut [f64], &mut [f64]) {
+        let x = match level {
+            0 => &mut self.d,
+            1 => &mut self.v,
+            2 => &mut self.a,
+            _ => &mut self.n_prev,
+        };
+        let (modal, vehicles) = x.split_at_mut(4 * self.rl);
+        (&mut modal[..self.r], vehicles)
     }
 
     /// The unilateral contact state, carried with the levels.
@@ -591,24 +614,24 @@ impl<'a> ImplicitStepper<'a> {
     /// same predictor until nothing changes.
     pub fn try_step(&mut self) -> Result<(), SolverError> {
         #[cfg(target_arch = "x86_64")]
-        if crate::solver::simd::has_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.try_step_avx2() };
+        if let Some(avx2) = lanes::Avx2::detect() {
+            // SAFETY: the CPU supports AVX2 (the token exists).
+            return unsafe { self.try_step_avx2(avx2) };
         }
-        self.try_step_body()
+        self.try_step_body(Portable)
     }
 
     /// [`Self::try_step_body`] compiled for AVX2 (same results, wider lanes:
     /// [`crate::solver::simd`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn try_step_avx2(&mut self) -> Result<(), SolverError> {
-        self.try_step_body()
+    unsafe fn try_step_avx2(&mut self, avx2: lanes::Avx2) -> Result<(), SolverError> {
+        self.try_step_body(avx2)
     }
 
     /// [`Self::try_step`]'s body, inlined into each instruction-set variant.
     #[inline(always)]
-    fn try_step_body(&mut self) -> Result<(), SolverError> {
+    fn try_step_body<W: Wide>(&mut self, w: W) -> Result<(), SolverError> {
         if !self.started {
             self.started = true;
             return Ok(());
@@ -648,7 +671,7 @@ impl<'a> ImplicitStepper<'a> {
             *d += h * *v + cd * a;
             *v += cv * a;
         }
-        self.update_contacts(t1);
+        self.update_contacts(w, t1);
         let unilateral = self.contact.any_unilateral();
         if unilateral {
             self.rhs_base.copy_from_slice(&self.rhs);
@@ -660,7 +683,7 @@ impl<'a> ImplicitStepper<'a> {
         let mut solves = 0;
         loop {
             solves += 1;
-            self.solve_from_predictor();
+            self.solve_from_predictor(w);
             if !unilateral {
                 break;
             }
@@ -668,7 +691,7 @@ impl<'a> ImplicitStepper<'a> {
                 &self.contacts,
                 &self.deck_w,
                 &self.road,
-                &self.d[r..],
+                &self.d[4 * self.rl..],
                 &mut self.compression,
             );
             let Some(ci) =
@@ -703,8 +726,8 @@ impl<'a> ImplicitStepper<'a> {
     /// right-hand side so far in `rhs`, with the active contacts: leaves
     /// aₙ₊₁, dₙ₊₁, vₙ₊₁, the forces fₙ₊₁, wₙ₊₁ and Nₙ₊₁ (α_f ≠ 0) behind.
     #[inline(always)]
-    fn solve_from_predictor(&mut self) {
-        let (r, n, h) = (self.r, self.n, self.dt);
+    fn solve_from_predictor<W: Wide>(&mut self, w: W) {
+        let (rl, n, h) = (self.rl, self.n, self.dt);
         let AlphaParameters {
             alpha_f,
             beta,
@@ -722,12 +745,12 @@ impl<'a> ImplicitStepper<'a> {
         let mut res = std::mem::take(&mut self.n_prev);
         let mut force = std::mem::take(&mut self.force);
         let mut deck_w = std::mem::take(&mut self.deck_w);
-        self.residual_into(&self.d, &self.v, &mut res, &mut force, &mut deck_w);
+        self.residual_into(w, &self.d, &self.v, &mut res, &mut force, &mut deck_w);
         let cf = 1.0 - alpha_f;
         for (x, r) in self.rhs[..n].iter_mut().zip(&res[..n]) {
             *x -= cf * r;
         }
-        self.solve_in_place();
+        self.solve_in_place(w);
 
         // aₙ₊₁ = rhs; correct d, v.
         let (bd, gv) = (beta * h * h, gamma * h);
@@ -743,7 +766,7 @@ impl<'a> ImplicitStepper<'a> {
         }
         if alpha_f != 0.0 {
             // Nₙ₊₁ for the next step's weighting, with fₙ₊₁ and wₙ₊₁.
-            self.residual_into(&self.d, &self.v, &mut res, &mut force, &mut deck_w);
+            self.residual_into(w, &self.d, &self.v, &mut res, &mut force, &mut deck_w);
         } else {
             // N is affine: fₙ₊₁ − f* = uᵀaₙ₊₁ = λ' (the solved Woodbury
             // multipliers, module docs), no second force evaluation.
@@ -751,7 +774,7 @@ impl<'a> ImplicitStepper<'a> {
                 force[self.tyres[pa]] += self.lambda[a];
             }
             for ci in 0..self.contacts.len() {
-                deck_w[ci] = dot4(self.shapes.psi(ci), &self.d[..r]);
+                deck_w[ci] = lanes::dot(w, self.shapes.psi_lanes(ci), modal(&self.d, rl));
             }
         }
         self.n_prev = res;
@@ -762,11 +785,9 @@ impl<'a> ImplicitStepper<'a> {
     /// rhs ← A⁻¹ rhs by Woodbury (module docs): u = B⁻¹ rhs, then
     /// u − W S⁻¹ Uᵀ u.
     #[inline(always)]
-    fn solve_in_place(&mut self) {
-        let r = self.r;
-        for (x, b) in self.rhs[..r].iter_mut().zip(&self.b_inv_modal) {
-            *x *= b;
-        }
+    fn solve_in_place<W: Wide>(&mut self, w: W) {
+        let (rl, rp) = (self.rl, 4 * self.rl);
+        lanes::scale(w, &self.b_inv_modal, modal_mut(&mut self.rhs, rl));
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let tmp = &mut self.scratch[..k];
@@ -783,12 +804,9 @@ impl<'a> ImplicitStepper<'a> {
             return;
         }
         for (b, &pb) in self.woodbury.iter().enumerate() {
-            let cb = self.tyres[pb];
-            let psi = self.shapes.psi(cb);
-            let w = &mut self.wr[b * r..(b + 1) * r];
-            for ((w, bi), p) in w.iter_mut().zip(&self.b_inv_modal).zip(psi) {
-                *w = bi * p;
-            }
+            let psi = self.shapes.psi_lanes(self.tyres[pb]);
+            let wr = &mut self.wr[b * rl..(b + 1) * rl];
+            lanes::product(w, &self.b_inv_modal, psi, wr);
         }
         // uₐ = pₐ ĝₐ with ĝₐ = (ψₐ + σₐ ∂ψₐ/∂x, −ℓₐ), σₐ = sₐ/pₐ: one pass
         // over the modes per pair instead of two.
@@ -797,26 +815,24 @@ impl<'a> ImplicitStepper<'a> {
             let p = self.p[pa];
             let sa = self.s_per_speed[pa] * self.vehicles[self.contacts[ca].vehicle].velocity;
             let sigma = if p != 0.0 { sa / p } else { 0.0 };
-            let psi_a = self.shapes.psi(ca);
-            let dpsi_a = self.shapes.dpsi(ca);
-            let hat = &mut self.psi_hat[a * r..(a + 1) * r];
-            for ((h, x), y) in hat.iter_mut().zip(psi_a).zip(dpsi_a) {
-                *h = x + sigma * y;
-            }
+            let psi_a = self.shapes.psi_lanes(ca);
+            let dpsi_a = self.shapes.dpsi_lanes(ca);
+            let hat = &mut self.psi_hat[a * rl..(a + 1) * rl];
+            lanes::add_scaled(w, psi_a, sigma, dpsi_a, hat);
         }
         for (a, &pa) in self.woodbury.iter().enumerate() {
             let ca = self.tyres[pa];
             let p = self.p[pa];
-            let hat = &self.psi_hat[a * r..(a + 1) * r];
+            let hat = &self.psi_hat[a * rl..(a + 1) * rl];
             for (b, &pb) in self.woodbury.iter().enumerate() {
-                let w = &self.wr[b * r..(b + 1) * r];
-                let v = p * (dot4(hat, w) + self.ell_binv_ell[pa * m_all + pb]);
+                let wr = &self.wr[b * rl..(b + 1) * rl];
+                let v = p * (lanes::dot(w, hat, wr) + self.ell_binv_ell[pa * m_all + pb]);
                 self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
             }
             let c = &self.contacts[ca];
-            let o = r + c.dof_offset;
+            let o = rp + c.dof_offset;
             let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
-            self.lambda[a] = p * (dot4(hat, &self.rhs[..r]) - lu);
+            self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
         }
         // S = I + UᵀB⁻¹G is nonsingular whenever A is (det A = det B · det S);
         // a zero pivot can only come from non-physical input and surfaces as a
@@ -829,11 +845,10 @@ impl<'a> ImplicitStepper<'a> {
         for (b, &pb) in self.woodbury.iter().enumerate() {
             let cb = self.tyres[pb];
             let lb = self.lambda[b];
-            let w = &self.wr[b * r..(b + 1) * r];
-            for (x, w) in self.rhs[..r].iter_mut().zip(w) {
-                *x -= lb * w;
-            }
-            let o = r + self.contacts[cb].dof_offset;
+            // x − λ w, as x + (−λ) w: the same bits.
+            let wr = &self.wr[b * rl..(b + 1) * rl];
+            lanes::axpy(w, -lb, wr, modal_mut(&mut self.rhs, rl));
+            let o = rp + self.contacts[cb].dof_offset;
             for (k, x) in self.binv_ell[pb].iter().enumerate() {
                 self.rhs[o + k] += lb * x;
             }
@@ -843,16 +858,16 @@ impl<'a> ImplicitStepper<'a> {
     /// Complete state at the current step.
     #[inline(always)]
     fn fill_snapshot(&mut self) {
-        let r = self.r;
+        let (r, rp) = (self.r, 4 * self.rl);
         let snap = &mut self.snapshot;
         snap.time = self.step as f64 * self.dt;
         snap.step = self.step;
         snap.q.copy_from_slice(&self.d[..r]);
         snap.q_dot.copy_from_slice(&self.v[..r]);
         snap.q_ddot.copy_from_slice(&self.a[..r]);
-        snap.z.copy_from_slice(&self.d[r..]);
-        snap.z_dot.copy_from_slice(&self.v[r..]);
-        snap.z_ddot.copy_from_slice(&self.a[r..]);
+        snap.z.copy_from_slice(&self.d[rp..]);
+        snap.z_dot.copy_from_slice(&self.v[rp..]);
+        snap.z_ddot.copy_from_slice(&self.a[rp..]);
         snap.contact_force.copy_from_slice(&self.force);
         snap.deck_displacement.copy_from_slice(&self.deck_w);
         if self.contact.any_unilateral() {
@@ -866,6 +881,18 @@ impl<'a> ImplicitStepper<'a> {
     pub fn snapshot(&self) -> &Snapshot {
         &self.snapshot
     }
+}
+
+/// The modal lanes of a level (its first `4 * rl` entries).
+#[inline(always)]
+fn modal(x: &[f64], rl: usize) -> &[Lane] {
+    x[..4 * rl].as_chunks::<4>().0
+}
+
+/// [`modal`] for writing.
+#[inline(always)]
+fn modal_mut(x: &mut [f64], rl: usize) -> &mut [Lane] {
+    x[..4 * rl].as_chunks_mut::<4>().0
 }
 
 /// LU with partial pivoting in place (row-major m×m, unit lower L below the
@@ -928,6 +955,7 @@ fn lu_solve(s: &[f64], pivots: &[usize], b: &mut [f64], m: usize) {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::ImplicitStepper;
+    use crate::solver::lanes::{Avx2, Portable};
     use crate::solver::simd::{has_avx2, testing};
 
     /// The AVX2 copy of the step gives the scalar copy's bits on every step
@@ -944,10 +972,11 @@ mod tests {
             for rho_inf in [1.0, 0.8] {
                 let mut scalar = ImplicitStepper::new(p, sc.dt, rho_inf).expect("stepper");
                 let mut wide = ImplicitStepper::new(p, sc.dt, rho_inf).expect("stepper");
+                let avx2 = Avx2::detect().expect("AVX2 (checked above)");
                 for _ in 0..=sc.steps {
-                    scalar.try_step_body().expect("step");
+                    scalar.try_step_body(Portable).expect("step");
                     // SAFETY: the CPU supports AVX2 (checked above).
-                    unsafe { wide.try_step_avx2() }.expect("step");
+                    unsafe { wide.try_step_avx2(avx2) }.expect("step");
                     testing::assert_same_bits(scalar.snapshot(), wide.snapshot(), config);
                 }
             }
