@@ -1,11 +1,13 @@
 //! Which instruction set the steppers' hot loop is compiled for.
 //!
 //! The release profile targets baseline x86-64 (two f64 per SSE2 register);
-//! the steps' r-long loops and four-lane sums ([`crate::solver::dense`]) fill
-//! AVX2's four lanes exactly, so each stepper compiles its step body twice
-//! and picks the AVX2 copy at run time when the CPU has it. Both copies give
-//! bit-identical results: AVX2 only widens the lanes, no operation is
-//! reordered, and fused multiply–add (a different rounding) is not enabled.
+//! the steps' r-long loops run over four-lane chunks ([`crate::solver::lanes`])
+//! that fill one AVX register exactly, so each stepper compiles its step body
+//! twice, generic over [`crate::solver::lanes::Wide`]: a portable copy and an
+//! AVX2 copy (AVX intrinsics, chosen at run time when the CPU has it). Both
+//! copies give bit-identical results: AVX2 only widens the lanes, no
+//! operation is reordered, and fused multiply–add (a different rounding) is
+//! not used.
 
 /// Whether the CPU runs AVX2 (detected once, cached by std).
 #[cfg(target_arch = "x86_64")]
