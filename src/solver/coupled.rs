@@ -54,6 +54,20 @@ struct VehicleBlock {
     contacts: std::ops::Range<usize>,
 }
 
+/// One contact's values in the step being taken.
+#[derive(Clone, Copy, Debug, Default)]
+struct ContactTerms {
+    /// Road r and ṙ = v r'(x) under the contact.
+    road: f64,
+    road_rate: f64,
+    /// Force coefficient f: the step adds f·g (tyre) or −P ψ (force).
+    coef: f64,
+    /// ψᵀy, v ∂ψ/∂xᵀ y and ℓᵀz.
+    w: f64,
+    conv: f64,
+    u: f64,
+}
+
 /// Central-difference stepper of the coupled supersystem. Built once (all
 /// buffers allocated in [`CoupledStepper::new`]); [`CoupledStepper::step`]
 /// allocates nothing.
@@ -97,14 +111,10 @@ pub struct CoupledStepper<'a> {
     y_acc: Vec<Lane>,
     /// Per contact: ψ and ∂ψ/∂x.
     shapes: ContactShapes,
-    /// Per contact: r, ṙ = v r'(x).
-    road: Vec<f64>,
-    road_rate: Vec<f64>,
-    /// Per contact: its force coefficient f, ψᵀy, v ∂ψ/∂xᵀ y and ℓᵀz this step.
-    coef: Vec<f64>,
-    w: Vec<f64>,
-    conv: Vec<f64>,
-    u: Vec<f64>,
+    /// Per contact: its road, force coefficient and deck and spring-end
+    /// displacements this step (one record per contact, so a contact loop
+    /// walks one array).
+    terms: Vec<ContactTerms>,
     /// Woodbury buffers: L∘ψ of the damped contacts (m×r), S (m×m), λ (m).
     lpsi: Vec<Lane>,
     s: Vec<f64>,
@@ -237,12 +247,7 @@ impl<'a> CoupledStepper<'a> {
             y_rate: vec![[0.0; 4]; rl],
             y_acc: vec![[0.0; 4]; rl],
             shapes: ContactShapes::new(problem, dt),
-            road: vec![0.0; nt],
-            road_rate: vec![0.0; nt],
-            coef: vec![0.0; nt],
-            w: vec![0.0; nt],
-            conv: vec![0.0; nt],
-            u: vec![0.0; nt],
+            terms: vec![ContactTerms::default(); nt],
             lpsi: vec![[0.0; 4]; m * rl],
             s: vec![0.0; m * m],
             lambda: vec![0.0; m],
@@ -267,7 +272,7 @@ impl<'a> CoupledStepper<'a> {
                     .iter()
                     .enumerate()
                     .filter(|(_, c)| c.vehicle == vi)
-                    .map(|(i, _)| self.road[i]),
+                    .map(|(i, _)| self.terms[i].road),
             );
             let z = run.vehicle.static_equilibrium(&road);
             let off = self.vehicles[vi].offset;
@@ -294,7 +299,8 @@ impl<'a> CoupledStepper<'a> {
                 let s = self.g_dot(ci, &self.d_curr);
                 let conv = self.vehicles[c.vehicle].velocity
                     * dot(self.shapes.dpsi(ci), &self.d_curr[..r]);
-                c.kt * (s + self.road[ci]) + c.ct * (conv + self.road_rate[ci])
+                let t = &self.terms[ci];
+                c.kt * (s + t.road) + c.ct * (conv + t.road_rate)
             } else {
                 c.load
             };
@@ -336,19 +342,23 @@ impl<'a> CoupledStepper<'a> {
     #[inline(always)]
     fn update_contacts<W: Wide>(&mut self, w: W, t: f64) {
         let problem = self.problem;
-        for ci in 0..self.contacts.len() {
-            let c = &self.contacts[ci];
+        let snap = &mut self.snapshot;
+        let per_contact = self.contacts.iter().zip(&self.contact_y).zip(&mut self.terms);
+        let recorded = (snap.contact_x.iter_mut().zip(&mut snap.contact_y))
+            .zip(snap.on_bridge.iter_mut().zip(&mut snap.roughness));
+        for (ci, (((c, &y), terms), ((sx, sy), (son, srough)))) in
+            per_contact.zip(recorded).enumerate()
+        {
             let run = &problem.traffic[c.vehicle];
             let x = run.contact_x(c.local, t);
-            let y = self.contact_y[ci];
             let on = self.shapes.update(w, problem, ci, x, y);
             let (rough, rate) = problem.road_under(run, (x, y), self.dt);
-            self.road[ci] = rough;
-            self.road_rate[ci] = rate;
-            self.snapshot.contact_x[ci] = x;
-            self.snapshot.contact_y[ci] = y;
-            self.snapshot.on_bridge[ci] = on;
-            self.snapshot.roughness[ci] = rough;
+            terms.road = rough;
+            terms.road_rate = rate;
+            *sx = x;
+            *sy = y;
+            *son = on;
+            *srough = rough;
         }
     }
 
@@ -427,19 +437,18 @@ impl<'a> CoupledStepper<'a> {
         // g = (ψ, −ℓ)) or −P ψ (force) to the right-hand side.
         let (y, z) = split_levels(&self.d_curr, self.rl);
         let (yp, zp) = split_levels(&self.d_prev, self.rl);
-        for ci in 0..self.contacts.len() {
-            let c = &self.contacts[ci];
-            self.coef[ci] = if c.is_tyre {
+        for (ci, (c, t)) in self.contacts.iter().zip(&mut self.terms).enumerate() {
+            t.coef = if c.is_tyre {
                 let (psi, dpsi) = (self.shapes.psi_lanes(ci), self.shapes.dpsi_lanes(ci));
                 let (w, w_prev, dw) = lanes::dot3(w, psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
                 let o = c.dof_offset;
                 let u = dot(&c.ell, &z[o..o + c.ndv]);
                 let u_prev = dot(&c.ell, &zp[o..o + c.ndv]);
-                self.w[ci] = w;
-                self.conv[ci] = conv;
-                self.u[ci] = u;
-                -c.kt * (w - u + self.road[ci]) - c.ct * (self.road_rate[ci] + conv)
+                t.w = w;
+                t.conv = conv;
+                t.u = u;
+                -c.kt * (w - u + t.road) - c.ct * (t.road_rate + conv)
                     + c.ct * (w_prev - u_prev) * inv_2dt
             } else {
                 -c.load
@@ -467,8 +476,8 @@ impl<'a> CoupledStepper<'a> {
         let rl = self.rl;
         // Predictor u = B⁻¹ rhs with B the block-diagonal part.
         self.rhs.fill([0.0; 4]);
-        for ci in 0..self.contacts.len() {
-            lanes::axpy(w, self.coef[ci], self.shapes.psi_lanes(ci), &mut self.rhs);
+        for (ci, t) in self.terms.iter().enumerate() {
+            lanes::axpy(w, t.coef, self.shapes.psi_lanes(ci), &mut self.rhs);
         }
         let (y, _) = split_levels(&self.d_curr, rl);
         let (yp, _) = split_levels(&self.d_prev, rl);
@@ -491,7 +500,7 @@ impl<'a> CoupledStepper<'a> {
             }
             for ci in vb.contacts.clone() {
                 if self.contacts[ci].is_tyre {
-                    let f = self.coef[ci];
+                    let f = self.terms[ci].coef;
                     for (oi, l) in out.iter_mut().zip(&self.lhs_inv_ell[ci]) {
                         *oi -= f * l;
                     }
@@ -513,7 +522,8 @@ impl<'a> CoupledStepper<'a> {
     fn unilateral_step<W: Wide>(&mut self, w: W, t: f64) {
         for ci in 0..self.contacts.len() {
             if self.contacts[ci].is_tyre {
-                self.compression[ci] = self.w[ci] + self.road[ci] - self.u[ci];
+                let t = &self.terms[ci];
+                self.compression[ci] = t.w + t.road - t.u;
             }
         }
         self.contact.close_gaps(&self.compression);
@@ -536,7 +546,7 @@ impl<'a> CoupledStepper<'a> {
     fn drop_inactive(&mut self) {
         for ci in 0..self.contacts.len() {
             if !self.contact.is_active(ci) {
-                self.coef[ci] = 0.0;
+                self.terms[ci].coef = 0.0;
             }
         }
         self.woodbury.clear();
@@ -625,19 +635,19 @@ impl<'a> CoupledStepper<'a> {
             &mut snap.z_dot,
             &mut snap.z_ddot,
         );
-        for (ci, c) in self.contacts.iter().enumerate() {
-            snap.contact_force[ci] = if c.is_tyre {
+        let per_contact = self.contacts.iter().zip(&self.terms);
+        let recorded = snap.contact_force.iter_mut().zip(&mut snap.deck_displacement);
+        for (ci, ((c, t), (force, deck))) in per_contact.zip(recorded).enumerate() {
+            *force = if c.is_tyre {
                 let psi = self.shapes.psi_lanes(ci);
-                let deck = self.w[ci];
-                snap.deck_displacement[ci] = deck;
-                snap.gap[ci] = (self.u[ci] - deck - self.road[ci]).max(0.0);
-                let w_dot = lanes::dot(w, psi, &self.y_rate) + self.conv[ci];
+                *deck = t.w;
+                snap.gap[ci] = (t.u - t.w - t.road).max(0.0);
+                let w_dot = lanes::dot(w, psi, &self.y_rate) + t.conv;
                 let o = c.dof_offset;
                 let u_dot = dot(&c.ell, &snap.z_dot[o..o + c.ndv]);
-                c.kt * (deck + self.road[ci] - self.u[ci])
-                    + c.ct * (w_dot + self.road_rate[ci] - u_dot)
+                c.kt * (t.w + t.road - t.u) + c.ct * (w_dot + t.road_rate - u_dot)
             } else {
-                snap.deck_displacement[ci] = lanes::dot(w, self.shapes.psi_lanes(ci), y);
+                *deck = lanes::dot(w, self.shapes.psi_lanes(ci), y);
                 c.load
             };
         }
