@@ -83,6 +83,12 @@ pub struct CoupledStepper<'a> {
     contact_y: Vec<f64>,
     /// Per tyre contact: B_v⁻¹ ℓ (empty for a force contact).
     lhs_inv_ell: Vec<Vec<f64>>,
+    /// Per contact: its range in `spring_terms`, ℓ's nonzero entries as
+    /// (index in the vehicle part z, value). ℓ picks the tyre's spring end
+    /// from its vehicle's dofs, mostly one or two of them, so ℓᵀz sums only
+    /// those (the same sum: the skipped terms are zeros).
+    spring: Vec<std::ops::Range<usize>>,
+    spring_terms: Vec<(usize, f64)>,
     omega2: Vec<f64>,
     /// 1 / (1/Δt² + 2ξω/2Δt) per mode.
     lhs_inv_modal: Vec<Lane>,
@@ -199,6 +205,16 @@ impl<'a> CoupledStepper<'a> {
                 out
             })
             .collect();
+        let mut spring_terms = Vec::new();
+        let spring = contacts
+            .iter()
+            .map(|c| {
+                let first = spring_terms.len();
+                let nonzero = c.ell.iter().enumerate().filter(|(_, l)| **l != 0.0);
+                spring_terms.extend(nonzero.map(|(k, &l)| (c.dof_offset + k, l)));
+                first..spring_terms.len()
+            })
+            .collect();
         let damped: Vec<usize> = contacts
             .iter()
             .enumerate()
@@ -230,6 +246,8 @@ impl<'a> CoupledStepper<'a> {
             contacts,
             contact_y,
             lhs_inv_ell,
+            spring,
+            spring_terms,
             omega2,
             lhs_inv_modal: to_lanes(&lhs_inv_modal),
             alpha: to_lanes(&alpha),
@@ -442,9 +460,8 @@ impl<'a> CoupledStepper<'a> {
                 let (psi, dpsi) = (self.shapes.psi_lanes(ci), self.shapes.dpsi_lanes(ci));
                 let (w, w_prev, dw) = lanes::dot3(w, psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
-                let o = c.dof_offset;
-                let u = dot(&c.ell, &z[o..o + c.ndv]);
-                let u_prev = dot(&c.ell, &zp[o..o + c.ndv]);
+                let spring = &self.spring_terms[self.spring[ci].clone()];
+                let (u, u_prev) = (spring_end(spring, z), spring_end(spring, zp));
                 t.w = w;
                 t.conv = conv;
                 t.u = u;
@@ -578,10 +595,9 @@ impl<'a> CoupledStepper<'a> {
                 self.s[a * m + b] = self.s_const[pa * m_all + pb]
                     + lanes::dot(w, psi, &self.lpsi[b * rl..(b + 1) * rl]);
             }
-            let c = &self.contacts[ca];
             let (yn, zn) = split_levels(&self.d_next, rl);
-            let o = c.dof_offset;
-            self.lambda[a] = lanes::dot(w, psi, yn) - dot(&c.ell, &zn[o..o + c.ndv]);
+            let spring = &self.spring_terms[self.spring[ca].clone()];
+            self.lambda[a] = lanes::dot(w, psi, yn) - spring_end(spring, zn);
         }
         // S is symmetric positive definite (D⁻¹ > 0, B⁻¹ SPD); the in-place
         // Cholesky reads its lower triangle only and cannot fail for physical
@@ -643,8 +659,8 @@ impl<'a> CoupledStepper<'a> {
                 *deck = t.w;
                 snap.gap[ci] = (t.u - t.w - t.road).max(0.0);
                 let w_dot = lanes::dot(w, psi, &self.y_rate) + t.conv;
-                let o = c.dof_offset;
-                let u_dot = dot(&c.ell, &snap.z_dot[o..o + c.ndv]);
+                let spring = &self.spring_terms[self.spring[ci].clone()];
+                let u_dot = spring_end(spring, &snap.z_dot);
                 c.kt * (t.w + t.road - t.u) + c.ct * (w_dot + t.road_rate - u_dot)
             } else {
                 *deck = lanes::dot(w, self.shapes.psi_lanes(ci), y);
@@ -657,6 +673,13 @@ impl<'a> CoupledStepper<'a> {
     pub fn snapshot(&self) -> &Snapshot {
         &self.snapshot
     }
+}
+
+/// ℓᵀz from ℓ's nonzero entries (index in z, value), summed in index order
+/// from −0 as [`dot`] sums the dense vectors.
+#[inline(always)]
+fn spring_end(terms: &[(usize, f64)], z: &[f64]) -> f64 {
+    terms.iter().fold(-0.0, |s, &(k, l)| s + l * z[k])
 }
 
 /// A level δ as its modal lanes and its vehicle dofs.
