@@ -45,9 +45,11 @@ struct VehicleBlock {
     /// (M_v/Δt² + C_v/2Δt)⁻¹ = B_v⁻¹.
     lhs_inv: Vec<f64>,
     /// B_v⁻¹ g, B_v⁻¹(2M_v/Δt² − K_v), B_v⁻¹(C_v/2Δt − M_v/Δt²).
-    step_gravity: Vec<f64>,
-    step_curr: Vec<f64>,
-    step_prev: Vec<f64>,
+    step_gravity: Vec<Lane>,
+    /// The two matrices by columns, each column in lanes of rows
+    /// ([`lanes::matvec_columns`]).
+    step_curr: Vec<Lane>,
+    step_prev: Vec<Lane>,
     gravity: Vec<f64>,
     velocity: f64,
     /// Its contacts' range in the flat contact list.
@@ -81,8 +83,13 @@ pub struct CoupledStepper<'a> {
     contacts: Vec<ContactRef>,
     /// Per contact: its lateral position y [m] (constant).
     contact_y: Vec<f64>,
-    /// Per tyre contact: B_v⁻¹ ℓ (empty for a force contact).
+    /// Per tyre contact: B_v⁻¹ ℓ (empty for a force contact), and the same
+    /// in lanes.
     lhs_inv_ell: Vec<Vec<f64>>,
+    lhs_inv_ell_lanes: Vec<Vec<Lane>>,
+    /// Two vehicles' dofs of lanes (the largest vehicle): its block's
+    /// products with δₙ and δₙ₋₁.
+    vehicle_scratch: Vec<Lane>,
     /// Per contact: its range in `spring_terms`, ℓ's nonzero entries as
     /// (index in the vehicle part z, value). ℓ picks the tyre's spring end
     /// from its vehicle's dofs, mostly one or two of them, so ℓᵀz sums only
@@ -186,9 +193,9 @@ impl<'a> CoupledStepper<'a> {
                 stiffness: row_major(&v.stiffness),
                 mass_inv: row_major(&mass_inv),
                 lhs_inv: row_major(&lhs_inv),
-                step_gravity: g.iter().copied().collect(),
-                step_curr: row_major(&curr),
-                step_prev: row_major(&prev),
+                step_gravity: to_lanes(g.as_slice()),
+                step_curr: columns_in_lanes(&curr),
+                step_prev: columns_in_lanes(&prev),
                 gravity: v.gravity.iter().copied().collect(),
                 velocity: run.velocity,
                 contacts: first_contact..first_contact + nc,
@@ -205,6 +212,8 @@ impl<'a> CoupledStepper<'a> {
                 out
             })
             .collect();
+        let lhs_inv_ell_lanes = lhs_inv_ell.iter().map(|v| to_lanes(v)).collect();
+        let most_lanes = vehicles.iter().map(|v| lane_count(v.ndv)).max().unwrap_or(0);
         let mut spring_terms = Vec::new();
         let spring = contacts
             .iter()
@@ -246,6 +255,8 @@ impl<'a> CoupledStepper<'a> {
             contacts,
             contact_y,
             lhs_inv_ell,
+            lhs_inv_ell_lanes,
+            vehicle_scratch: vec![[0.0; 4]; 2 * most_lanes],
             spring,
             spring_terms,
             omega2,
@@ -508,21 +519,20 @@ impl<'a> CoupledStepper<'a> {
         );
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
-            let out = &mut self.d_next[o..o + k];
-            out.copy_from_slice(&vb.step_gravity);
-            let (zc, zpc) = (&self.d_curr[o..o + k], &self.d_prev[o..o + k]);
-            for (i, oi) in out.iter_mut().enumerate() {
-                *oi += dot(&vb.step_curr[i * k..(i + 1) * k], zc)
-                    + dot(&vb.step_prev[i * k..(i + 1) * k], zpc);
-            }
+            let (curr, prev) = self.vehicle_scratch.split_at_mut(vb.step_gravity.len());
+            let prev = &mut prev[..curr.len()];
+            // g + (B_v⁻¹(2M/Δt² − K) z + B_v⁻¹(C/2Δt − M/Δt²) z₋), row by row.
+            lanes::matvec_columns(w, &vb.step_curr, &self.d_curr[o..o + k], curr);
+            lanes::matvec_columns(w, &vb.step_prev, &self.d_prev[o..o + k], prev);
+            lanes::sum_into(w, &vb.step_gravity, prev, curr);
             for ci in vb.contacts.clone() {
                 if self.contacts[ci].is_tyre {
+                    // − f B_v⁻¹ℓ, as + (−f) B_v⁻¹ℓ: the same bits.
                     let f = self.terms[ci].coef;
-                    for (oi, l) in out.iter_mut().zip(&self.lhs_inv_ell[ci]) {
-                        *oi -= f * l;
-                    }
+                    lanes::axpy(w, -f, &self.lhs_inv_ell_lanes[ci], curr);
                 }
             }
+            self.d_next[o..o + k].copy_from_slice(&curr.as_flattened()[..k]);
         }
         if !self.woodbury.is_empty() {
             self.woodbury_correction(w);
@@ -673,6 +683,14 @@ impl<'a> CoupledStepper<'a> {
     pub fn snapshot(&self) -> &Snapshot {
         &self.snapshot
     }
+}
+
+/// A square matrix by columns, each column's entries in zero-padded lanes
+/// (column k at lanes k·⌈n/4⌉ …).
+fn columns_in_lanes(m: &nalgebra::DMatrix<f64>) -> Vec<Lane> {
+    m.column_iter()
+        .flat_map(|col| to_lanes(&col.iter().copied().collect::<Vec<_>>()))
+        .collect()
 }
 
 /// ℓᵀz from ℓ's nonzero entries (index in z, value), summed in index order

@@ -180,6 +180,32 @@ pub(crate) fn axpy<W: Wide>(w: W, s: f64, x: &[Lane], y: &mut [Lane]) {
     }
 }
 
+/// acc = A x for A by columns (column k's rows in `acc.len()` lanes at
+/// `cols[k · acc.len()..]`): each row's sum runs over k in order from −0, as
+/// [`crate::solver::dense::dot`] sums the row with x, four rows per lane.
+#[inline(always)]
+pub(crate) fn matvec_columns<W: Wide>(w: W, cols: &[Lane], x: &[f64], acc: &mut [Lane]) {
+    let n = acc.len();
+    acc.fill([-0.0; 4]);
+    if n == 0 {
+        return;
+    }
+    for (col, &xk) in cols.chunks_exact(n).zip(x) {
+        let s = w.splat(xk);
+        for (a, c) in acc.iter_mut().zip(col) {
+            w.store(a, w.add(w.load(a), w.mul(w.load(c), s)));
+        }
+    }
+}
+
+/// y ← g + (y + x), entry by entry.
+#[inline(always)]
+pub(crate) fn sum_into<W: Wide>(w: W, g: &[Lane], x: &[Lane], y: &mut [Lane]) {
+    for ((o, g), x) in y.iter_mut().zip(g).zip(x) {
+        w.store(o, w.add(w.load(g), w.add(w.load(o), w.load(x))));
+    }
+}
+
 /// out = a ∘ b (entry by entry).
 #[inline(always)]
 pub(crate) fn product<W: Wide>(w: W, a: &[Lane], b: &[Lane], out: &mut [Lane]) {
@@ -279,7 +305,8 @@ pub(crate) fn central_differences<W: Wide>(
 
 #[cfg(test)]
 mod tests {
-    use super::{dot, dot3, to_lanes, Portable};
+    use super::{dot, dot3, matvec_columns, to_lanes, Portable};
+    use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4x3};
 
     /// The lane sums give dot4's bits for lengths on and off a chunk.
@@ -304,6 +331,32 @@ mod tests {
                 [u, v, w].map(f64::to_bits),
                 "n = {n}"
             );
+        }
+    }
+
+    /// A matrix by columns in lanes times x gives each row's dense dot
+    /// with x bit for bit, a zero row included.
+    #[test]
+    fn column_lanes_give_the_bits_of_the_row_dots() {
+        for n in [1, 2, 5, 7, 9] {
+            let entry = |i: usize, k: usize| {
+                if i == 1 {
+                    0.0
+                } else {
+                    ((i * 7 + k * 3) as f64 * 0.61).sin() * 1e4
+                }
+            };
+            let x: Vec<f64> = (0..n).map(|k| (k as f64 * 1.3).cos() - 0.2).collect();
+            let cols: Vec<_> = (0..n)
+                .flat_map(|k| to_lanes(&(0..n).map(|i| entry(i, k)).collect::<Vec<_>>()))
+                .collect();
+            let mut acc = vec![[0.0; 4]; n.div_ceil(4)];
+            matvec_columns(Portable, &cols, &x, &mut acc);
+            for i in 0..n {
+                let row: Vec<f64> = (0..n).map(|k| entry(i, k)).collect();
+                let want = dense::dot(&row, &x);
+                assert_eq!(acc.as_flattened()[i].to_bits(), want.to_bits(), "n = {n}, row {i}");
+            }
         }
     }
 }
