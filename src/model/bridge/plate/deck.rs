@@ -29,8 +29,8 @@ impl PlateModel {
         let (sx, sy) = ((x - span.start) / el.hx, (y + half) / el.hy);
         // ceil − 1 puts a point on an interior edge in the lower element;
         // the clamps take the span's own ends into its first/last one.
-        let ex = (sx.ceil() as usize).saturating_sub(1).min(span.columns - 1);
-        let ey = (sy.ceil() as usize).saturating_sub(1).min(ny - 1);
+        let ex = ceil_index(sx).saturating_sub(1).min(span.columns - 1);
+        let ey = ceil_index(sy).saturating_sub(1).min(ny - 1);
         let xi = (sx - ex as f64).clamp(0.0, 1.0);
         let eta = (sy - ey as f64).clamp(0.0, 1.0);
         Some((span.first_column + ex, ey, xi, eta))
@@ -197,5 +197,49 @@ impl PlateInfluence {
             w += h * (ny[0] * r[0] + ny[1] * r[1] + ny[2] * r[2] + ny[3] * r[3]);
         }
         -w
+    }
+}
+
+/// `s.ceil() as usize` without the libm call that `ceil` is on baseline
+/// x86-64 (no SSE4.1 `roundsd`): the probe locates every contact on every
+/// step. Equal for every s, including negative values and NaN (both 0).
+#[inline]
+fn ceil_index(s: f64) -> usize {
+    let t = s as usize;
+    if (t as f64) < s {
+        t + 1
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ceil_index;
+
+    /// `ceil_index` is `ceil() as usize` on element edges, inside elements,
+    /// near the float limits of an index, below zero and for NaN.
+    #[test]
+    fn ceil_index_matches_the_libm_ceiling() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            1e-300,
+            0.5,
+            1.0,
+            1.0 + f64::EPSILON,
+            2.0 - f64::EPSILON,
+            7.0,
+            123.456,
+            4503599627370495.5,
+            9007199254740991.0,
+            -0.3,
+            -5.0,
+            f64::NAN,
+        ];
+        cases.extend((0..2000).map(|k| k as f64 * 0.0137));
+        for s in cases {
+            assert_eq!(ceil_index(s), s.ceil() as usize, "s = {s}");
+        }
     }
 }
