@@ -51,7 +51,9 @@ pub(crate) struct ContactShapes {
     psi: Vec<Lane>,
     dpsi: Vec<Lane>,
     segments: Vec<SegmentCache>,
-    segment_coef: Vec<Lane>,
+    /// Per contact and lane k of the modes: lane k of c0…c3 and e0…e2,
+    /// side by side, so one pass evaluates ψ and ∂ψ/∂x.
+    segment_coef: Vec<[Lane; SEGMENT_VECTORS]>,
     /// Whether the deck provides segments (else ψ is sampled every step).
     use_segments: bool,
     segment: LineSegment,
@@ -78,7 +80,7 @@ impl ContactShapes {
             psi: vec![[0.0; 4]; nt * rl],
             dpsi: vec![[0.0; 4]; nt * rl],
             segments: vec![SegmentCache::NONE; nt],
-            segment_coef: vec![[0.0; 4]; nt * SEGMENT_VECTORS * rl],
+            segment_coef: vec![[[0.0; 4]; SEGMENT_VECTORS]; nt * rl],
             use_segments: true,
             segment: LineSegment::EMPTY,
             shape: ShapeSample::EMPTY,
@@ -170,20 +172,14 @@ impl ContactShapes {
         }
         let cache = self.segments[ci];
         let xi = (x - cache.lo) * cache.inv_h;
-        let blk = &self.segment_coef[ci * SEGMENT_VECTORS * rl..(ci + 1) * SEGMENT_VECTORS * rl];
-        let (c, e) = blk.split_at(4 * rl);
-        let (c0, c) = c.split_at(rl);
-        let (c1, c) = c.split_at(rl);
-        let (c2, c3) = c.split_at(rl);
-        let (e0, e) = e.split_at(rl);
-        let (e1, e2) = e.split_at(rl);
-        lanes::cubic(
+        let range = ci * rl..(ci + 1) * rl;
+        lanes::segment_shape(
             w,
-            [c0, c1, c2, c3],
+            &self.segment_coef[range.clone()],
             xi,
-            &mut self.psi[ci * rl..(ci + 1) * rl],
+            &mut self.psi[range.clone()],
+            &mut self.dpsi[range],
         );
-        lanes::quadratic(w, [e0, e1, e2], xi, &mut self.dpsi[ci * rl..(ci + 1) * rl]);
         true
     }
 
@@ -195,36 +191,24 @@ impl ContactShapes {
     fn load_segment(&mut self, problem: &Problem, ci: usize) {
         let (r, rl) = (self.r, self.rl);
         let seg = &self.segment;
-        let blk =
-            &mut self.segment_coef[ci * SEGMENT_VECTORS * rl..(ci + 1) * SEGMENT_VECTORS * rl];
-        let (c, e) = blk.as_flattened_mut().split_at_mut(16 * rl);
-        c.fill(0.0);
-        let (c0, c) = c.split_at_mut(4 * rl);
-        let (c1, c) = c.split_at_mut(4 * rl);
-        let (c2, c3) = c.split_at_mut(4 * rl);
+        let blk = &mut self.segment_coef[ci * rl..(ci + 1) * rl];
+        blk.fill([[0.0; 4]; SEGMENT_VECTORS]);
         for k in 0..seg.len {
             let row = &problem.modal.phi_row(seg.dof[k])[..r];
-            let [a0, a1, a2, a3] = seg.coef[k];
-            let coefs = c0
-                .iter_mut()
-                .zip(c1.iter_mut())
-                .zip(c2.iter_mut().zip(c3.iter_mut()));
-            for (((b0, b1), (b2, b3)), &phi) in coefs.zip(row) {
-                *b0 += a0 * phi;
-                *b1 += a1 * phi;
-                *b2 += a2 * phi;
-                *b3 += a3 * phi;
+            let coef = seg.coef[k];
+            for (lane, phi) in blk.iter_mut().zip(row.chunks(4)) {
+                for (l, &phi) in phi.iter().enumerate() {
+                    for (c, a) in lane[..4].iter_mut().zip(coef) {
+                        c[l] += a * phi;
+                    }
+                }
             }
         }
         let inv_h = 1.0 / seg.h;
-        for (p, (ep, cp)) in e
-            .chunks_exact_mut(4 * rl)
-            .zip([&*c1, &*c2, &*c3])
-            .enumerate()
-        {
-            let scale = (p + 1) as f64 * inv_h;
-            for (d, &v) in ep.iter_mut().zip(cp) {
-                *d = scale * v;
+        for lane in blk.iter_mut() {
+            for p in 0..3 {
+                let scale = (p + 1) as f64 * inv_h;
+                lane[4 + p] = lane[p + 1].map(|v| scale * v);
             }
         }
         self.segments[ci] = SegmentCache {

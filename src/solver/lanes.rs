@@ -262,25 +262,24 @@ pub(crate) fn combine3<W: Wide>(
     }
 }
 
-/// out = c₀ + ξ(c₁ + ξ(c₂ + ξ c₃)), lane by lane.
+/// ψ = c₀ + ξ(c₁ + ξ(c₂ + ξ c₃)) and ∂ψ/∂x = e₀ + ξ(e₁ + ξ e₂) from the
+/// seven coefficient lanes held side by side per lane of the modes
+/// (`[c₀, c₁, c₂, c₃, e₀, e₁, e₂]`), in one pass.
 #[inline(always)]
-pub(crate) fn cubic<W: Wide>(w: W, [c0, c1, c2, c3]: [&[Lane]; 4], xi: f64, out: &mut [Lane]) {
+pub(crate) fn segment_shape<W: Wide>(
+    w: W,
+    coef: &[[Lane; 7]],
+    xi: f64,
+    psi: &mut [Lane],
+    dpsi: &mut [Lane],
+) {
     let x = w.splat(xi);
-    let coefs = c0.iter().zip(c1).zip(c2.iter().zip(c3));
-    for (o, ((a0, a1), (a2, a3))) in out.iter_mut().zip(coefs) {
-        let acc = w.add(w.load(a2), w.mul(x, w.load(a3)));
-        let acc = w.add(w.load(a1), w.mul(x, acc));
-        w.store(o, w.add(w.load(a0), w.mul(x, acc)));
-    }
-}
-
-/// out = c₀ + ξ(c₁ + ξ c₂), lane by lane.
-#[inline(always)]
-pub(crate) fn quadratic<W: Wide>(w: W, [c0, c1, c2]: [&[Lane]; 3], xi: f64, out: &mut [Lane]) {
-    let x = w.splat(xi);
-    for (o, ((a0, a1), a2)) in out.iter_mut().zip(c0.iter().zip(c1).zip(c2)) {
-        let acc = w.add(w.load(a1), w.mul(x, w.load(a2)));
-        w.store(o, w.add(w.load(a0), w.mul(x, acc)));
+    for ((p, d), [c0, c1, c2, c3, e0, e1, e2]) in psi.iter_mut().zip(dpsi).zip(coef) {
+        let acc = w.add(w.load(c2), w.mul(x, w.load(c3)));
+        let acc = w.add(w.load(c1), w.mul(x, acc));
+        w.store(p, w.add(w.load(c0), w.mul(x, acc)));
+        let acc = w.add(w.load(e1), w.mul(x, w.load(e2)));
+        w.store(d, w.add(w.load(e0), w.mul(x, acc)));
     }
 }
 
