@@ -39,6 +39,9 @@ impl PlateModel {
     /// The element (of its span) of element column `ex`.
     fn element_of_column(&self, ex: usize) -> crate::model::bridge::plate::BfsElement {
         let spans = self.spans();
+        if let [only] = spans {
+            return only.element;
+        }
         let k = spans
             .partition_point(|s| s.first_column + s.columns <= ex)
             .min(spans.len() - 1);

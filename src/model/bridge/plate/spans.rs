@@ -84,6 +84,11 @@ impl SpanIndex {
         if !(0.0..=self.total()).contains(&x) {
             return None;
         }
+        if self.len() == 1 {
+            // One span: nothing to search (the probe asks for every contact
+            // on every step).
+            return Some(0);
+        }
         let b = ((x / self.bucket) as usize).min(self.first.len() - 1);
         let mut s = self.first[b];
         // At most one step either way (a bucket is no wider than a span;
