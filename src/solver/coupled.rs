@@ -213,7 +213,11 @@ impl<'a> CoupledStepper<'a> {
             })
             .collect();
         let lhs_inv_ell_lanes = lhs_inv_ell.iter().map(|v| to_lanes(v)).collect();
-        let most_lanes = vehicles.iter().map(|v| lane_count(v.ndv)).max().unwrap_or(0);
+        let most_lanes = vehicles
+            .iter()
+            .map(|v| lane_count(v.ndv))
+            .max()
+            .unwrap_or(0);
         let mut spring_terms = Vec::new();
         let spring = contacts
             .iter()
@@ -372,7 +376,11 @@ impl<'a> CoupledStepper<'a> {
     fn update_contacts<W: Wide>(&mut self, w: W, t: f64) {
         let problem = self.problem;
         let snap = &mut self.snapshot;
-        let per_contact = self.contacts.iter().zip(&self.contact_y).zip(&mut self.terms);
+        let per_contact = self
+            .contacts
+            .iter()
+            .zip(&self.contact_y)
+            .zip(&mut self.terms);
         let recorded = (snap.contact_x.iter_mut().zip(&mut snap.contact_y))
             .zip(snap.on_bridge.iter_mut().zip(&mut snap.roughness));
         for (ci, (((c, &y), terms), ((sx, sy), (son, srough)))) in
@@ -613,9 +621,18 @@ impl<'a> CoupledStepper<'a> {
         // Cholesky reads its lower triangle only and cannot fail for physical
         // input; a failure would only surface as a non-finite state, caught
         // by the divergence check.
-        if factor_small(&mut self.s, &mut self.inv_diag, m) {
-            solve_small(&self.s, &self.inv_diag, &mut self.lambda, m);
-        } else {
+        let solved = match m {
+            2 => solve_spd::<2>(&self.s, &mut self.lambda),
+            4 => solve_spd::<4>(&self.s, &mut self.lambda),
+            _ => {
+                let ok = factor_small(&mut self.s, &mut self.inv_diag, m);
+                if ok {
+                    solve_small(&self.s, &self.inv_diag, &mut self.lambda, m);
+                }
+                ok
+            }
+        };
+        if !solved {
             self.lambda[..m].fill(f64::NAN);
         }
         for b in 0..m {
@@ -662,7 +679,10 @@ impl<'a> CoupledStepper<'a> {
             &mut snap.z_ddot,
         );
         let per_contact = self.contacts.iter().zip(&self.terms);
-        let recorded = snap.contact_force.iter_mut().zip(&mut snap.deck_displacement);
+        let recorded = snap
+            .contact_force
+            .iter_mut()
+            .zip(&mut snap.deck_displacement);
         for (ci, ((c, t), (force, deck))) in per_contact.zip(recorded).enumerate() {
             *force = if c.is_tyre {
                 let psi = self.shapes.psi_lanes(ci);
@@ -764,6 +784,56 @@ fn factor_small(s: &mut [f64], inv_diag: &mut [f64], m: usize) -> bool {
     true
 }
 
+/// λ ← S⁻¹ λ for S of exactly N×N (row-major, lower triangle read): the
+/// operations of [`factor_small`] and [`solve_small`] in their order, on
+/// arrays of a size the compiler knows, so the loops unroll into registers
+/// (one vehicle's two or four damped tyres). False if S is not positive
+/// definite.
+#[inline(always)]
+fn solve_spd<const N: usize>(s: &[f64], lambda: &mut [f64]) -> bool {
+    let (Some(s), Some(b)) = (s.get(..N * N), lambda.get_mut(..N)) else {
+        return false;
+    };
+    let mut l = [[0.0; N]; N];
+    for (i, row) in l.iter_mut().enumerate() {
+        row.copy_from_slice(&s[i * N..(i + 1) * N]);
+    }
+    let mut inv_diag = [0.0; N];
+    for j in 0..N {
+        let mut d = l[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let inv = 1.0 / d.sqrt();
+        inv_diag[j] = inv;
+        for i in j + 1..N {
+            let mut v = l[i][j];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v * inv;
+        }
+    }
+    for i in 0..N {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i][k] * b[k];
+        }
+        b[i] = v * inv_diag[i];
+    }
+    for i in (0..N).rev() {
+        let mut v = b[i];
+        for k in i + 1..N {
+            v -= l[k][i] * b[k];
+        }
+        b[i] = v * inv_diag[i];
+    }
+    true
+}
+
 /// b ← (L Lᵀ)⁻¹ b with the factor of [`factor_small`].
 #[inline(always)]
 fn solve_small(l: &[f64], inv_diag: &[f64], b: &mut [f64], m: usize) {
@@ -810,5 +880,53 @@ mod tests {
                 testing::assert_same_bits(scalar.snapshot(), wide.snapshot(), config);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod small_solve_tests {
+    use super::{factor_small, solve_small, solve_spd};
+
+    /// An SPD N×N matrix (row-major, upper triangle garbage as the stepper
+    /// leaves it) and a right-hand side.
+    fn system(n: usize, seed: f64) -> (Vec<f64>, Vec<f64>) {
+        let g: Vec<f64> = (0..n * n)
+            .map(|k| ((k as f64 + seed) * 0.731).sin())
+            .collect();
+        let mut s = vec![f64::NAN; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                let dot: f64 = (0..n).map(|k| g[i * n + k] * g[j * n + k]).sum();
+                s[i * n + j] = dot + if i == j { 0.5 + seed } else { 0.0 };
+            }
+        }
+        let b = (0..n).map(|k| (k as f64 - seed).cos() * 1e3).collect();
+        (s, b)
+    }
+
+    /// The fixed-size solve gives the general one's bits, and refuses what
+    /// it refuses.
+    #[test]
+    fn the_fixed_size_solve_gives_the_bits_of_the_general_one() {
+        for seed in [0.1, 1.7, 4.2, 9.9] {
+            for n in [2, 4] {
+                let (s, b) = system(n, seed);
+                let (mut l, mut inv, mut general) = (s.clone(), vec![0.0; n], b.clone());
+                assert!(factor_small(&mut l, &mut inv, n));
+                solve_small(&l, &inv, &mut general, n);
+                let mut fixed = b.clone();
+                let ok = if n == 2 {
+                    solve_spd::<2>(&s, &mut fixed)
+                } else {
+                    solve_spd::<4>(&s, &mut fixed)
+                };
+                assert!(ok);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fixed), bits(&general), "n = {n}, seed {seed}");
+            }
+        }
+        // [[1, ·], [2, 1]]: the second pivot is 1 − 4 < 0.
+        let mut rhs = [1.0, 1.0];
+        assert!(!solve_spd::<2>(&[1.0, f64::NAN, 2.0, 1.0], &mut rhs));
     }
 }

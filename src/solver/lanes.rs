@@ -354,7 +354,11 @@ mod tests {
             for i in 0..n {
                 let row: Vec<f64> = (0..n).map(|k| entry(i, k)).collect();
                 let want = dense::dot(&row, &x);
-                assert_eq!(acc.as_flattened()[i].to_bits(), want.to_bits(), "n = {n}, row {i}");
+                assert_eq!(
+                    acc.as_flattened()[i].to_bits(),
+                    want.to_bits(),
+                    "n = {n}, row {i}"
+                );
             }
         }
     }
