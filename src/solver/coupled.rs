@@ -605,14 +605,23 @@ impl<'a> CoupledStepper<'a> {
             let lpsi = &mut self.lpsi[a * rl..(a + 1) * rl];
             lanes::product(w, &self.lhs_inv_modal, psi, lpsi);
         }
+        match m {
+            2 => self.capacitance_fixed::<2, W>(w),
+            4 => self.capacitance_fixed::<4, W>(w),
+            _ => {
+                for (a, &pa) in self.woodbury.iter().enumerate() {
+                    let psi = self.shapes.psi_lanes(self.damped[pa]);
+                    for b in 0..=a {
+                        let pb = self.woodbury[b];
+                        self.s[a * m + b] = self.s_const[pa * m_all + pb]
+                            + lanes::dot(w, psi, &self.lpsi[b * rl..(b + 1) * rl]);
+                    }
+                }
+            }
+        }
         for (a, &pa) in self.woodbury.iter().enumerate() {
             let ca = self.damped[pa];
             let psi = self.shapes.psi_lanes(ca);
-            for b in 0..=a {
-                let pb = self.woodbury[b];
-                self.s[a * m + b] = self.s_const[pa * m_all + pb]
-                    + lanes::dot(w, psi, &self.lpsi[b * rl..(b + 1) * rl]);
-            }
             let (yn, zn) = split_levels(&self.d_next, rl);
             let spring = &self.spring_terms[self.spring[ca].clone()];
             self.lambda[a] = lanes::dot(w, psi, yn) - spring_end(spring, zn);
@@ -644,6 +653,26 @@ impl<'a> CoupledStepper<'a> {
             let o = self.contacts[cb].dof_offset;
             for (d, w) in zn[o..].iter_mut().zip(&self.lhs_inv_ell[cb]) {
                 *d += lb * w;
+            }
+        }
+    }
+
+    /// The lower triangle of S for exactly N contacts in the update: every
+    /// ψ_aᵀ(L∘ψ_b) in one pass over the modes ([`lanes::gram_lower`], each
+    /// sum as [`lanes::dot`]'s), plus its constant part.
+    #[inline(always)]
+    fn capacitance_fixed<const N: usize, W: Wide>(&mut self, w: W) {
+        let (rl, m_all) = (self.rl, self.damped.len());
+        let Some(positions) = self.woodbury.get(..N) else {
+            return;
+        };
+        let psi: [&[Lane]; N] =
+            std::array::from_fn(|a| self.shapes.psi_lanes(self.damped[positions[a]]));
+        let lpsi: [&[Lane]; N] = std::array::from_fn(|b| &self.lpsi[b * rl..(b + 1) * rl]);
+        let gram = lanes::gram_lower(w, psi, lpsi);
+        for (a, &pa) in positions.iter().enumerate() {
+            for (b, &pb) in positions.iter().enumerate().take(a + 1) {
+                self.s[a * N + b] = self.s_const[pa * m_all + pb] + gram[a][b];
             }
         }
     }

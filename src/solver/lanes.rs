@@ -152,6 +152,35 @@ pub(crate) fn dot<W: Wide>(w: W, a: &[Lane], b: &[Lane]) -> f64 {
     w.sum(acc)
 }
 
+/// g_ab = x_aᵀ y_b for b ≤ a (the lower triangle) in one pass over the
+/// lanes, each sum as [`dot`]'s; the N vectors of each side equally long.
+#[inline(always)]
+pub(crate) fn gram_lower<W: Wide, const N: usize>(
+    w: W,
+    x: [&[Lane]; N],
+    y: [&[Lane]; N],
+) -> [[f64; N]; N] {
+    let n = x[0].len();
+    let (x, y) = (x.map(|v| &v[..n]), y.map(|v| &v[..n]));
+    let mut acc = [[w.splat(0.0); N]; N];
+    for k in 0..n {
+        let yk: [W::V; N] = std::array::from_fn(|b| w.load(&y[b][k]));
+        for a in 0..N {
+            let xa = w.load(&x[a][k]);
+            for b in 0..=a {
+                acc[a][b] = w.add(acc[a][b], w.mul(xa, yk[b]));
+            }
+        }
+    }
+    let mut out = [[0.0; N]; N];
+    for a in 0..N {
+        for b in 0..=a {
+            out[a][b] = w.sum(acc[a][b]);
+        }
+    }
+    out
+}
+
 /// (aᵀx, aᵀy, bᵀx) in one pass.
 #[inline(always)]
 pub(crate) fn dot3<W: Wide>(
@@ -304,7 +333,7 @@ pub(crate) fn central_differences<W: Wide>(
 
 #[cfg(test)]
 mod tests {
-    use super::{dot, dot3, matvec_columns, to_lanes, Portable};
+    use super::{dot, dot3, gram_lower, matvec_columns, to_lanes, Portable};
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4x3};
 
@@ -358,6 +387,34 @@ mod tests {
                     acc.as_flattened()[i].to_bits(),
                     want.to_bits(),
                     "n = {n}, row {i}"
+                );
+            }
+        }
+    }
+
+    /// The one-pass lower triangle gives each pair's dot bit for bit.
+    #[test]
+    fn the_gram_triangle_gives_the_bits_of_the_dots() {
+        let v = |s: f64| {
+            to_lanes(
+                &(0..19)
+                    .map(|k| (k as f64 * s).sin() * 1e2)
+                    .collect::<Vec<_>>(),
+            )
+        };
+        let x = [v(0.3), v(1.1), v(2.7), v(0.05)];
+        let y = [v(0.9), v(1.7), v(0.2), v(3.3)];
+        let g = gram_lower(
+            Portable,
+            x.each_ref().map(|v| v.as_slice()),
+            y.each_ref().map(|v| v.as_slice()),
+        );
+        for a in 0..4 {
+            for b in 0..=a {
+                assert_eq!(
+                    g[a][b].to_bits(),
+                    dot(Portable, &x[a], &y[b]).to_bits(),
+                    "{a}, {b}"
                 );
             }
         }
