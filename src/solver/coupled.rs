@@ -600,15 +600,15 @@ impl<'a> CoupledStepper<'a> {
         // S is formed on the contacts in the update (`woodbury`, all damped
         // ones unless some separated) with stride m; `s_const` has stride m_all.
         let (m, m_all) = (self.woodbury.len(), self.damped.len());
-        for (a, &pa) in self.woodbury.iter().enumerate() {
-            let psi = self.shapes.psi_lanes(self.damped[pa]);
-            let lpsi = &mut self.lpsi[a * rl..(a + 1) * rl];
-            lanes::product(w, &self.lhs_inv_modal, psi, lpsi);
-        }
         match m {
             2 => self.capacitance_fixed::<2, W>(w),
             4 => self.capacitance_fixed::<4, W>(w),
             _ => {
+                for (a, &pa) in self.woodbury.iter().enumerate() {
+                    let psi = self.shapes.psi_lanes(self.damped[pa]);
+                    let lpsi = &mut self.lpsi[a * rl..(a + 1) * rl];
+                    lanes::product(w, &self.lhs_inv_modal, psi, lpsi);
+                }
                 for (a, &pa) in self.woodbury.iter().enumerate() {
                     let psi = self.shapes.psi_lanes(self.damped[pa]);
                     for b in 0..=a {
@@ -657,9 +657,10 @@ impl<'a> CoupledStepper<'a> {
         }
     }
 
-    /// The lower triangle of S for exactly N contacts in the update: every
-    /// ψ_aᵀ(L∘ψ_b) in one pass over the modes ([`lanes::gram_lower`], each
-    /// sum as [`lanes::dot`]'s), plus its constant part.
+    /// L∘ψ of exactly N contacts in the update and the lower triangle of S:
+    /// every ψ_aᵀ(L∘ψ_b) in the same pass over the modes
+    /// ([`lanes::scaled_gram_lower`], each sum as [`lanes::dot`]'s), plus its
+    /// constant part.
     #[inline(always)]
     fn capacitance_fixed<const N: usize, W: Wide>(&mut self, w: W) {
         let (rl, m_all) = (self.rl, self.damped.len());
@@ -668,8 +669,10 @@ impl<'a> CoupledStepper<'a> {
         };
         let psi: [&[Lane]; N] =
             std::array::from_fn(|a| self.shapes.psi_lanes(self.damped[positions[a]]));
-        let lpsi: [&[Lane]; N] = std::array::from_fn(|b| &self.lpsi[b * rl..(b + 1) * rl]);
-        let gram = lanes::gram_lower(w, psi, lpsi);
+        let Some(lpsi) = self.lpsi.get_mut(..N * rl) else {
+            return;
+        };
+        let gram = lanes::scaled_gram_lower(w, psi, &self.lhs_inv_modal, lpsi);
         for (a, &pa) in positions.iter().enumerate() {
             for (b, &pb) in positions.iter().enumerate().take(a + 1) {
                 self.s[a * N + b] = self.s_const[pa * m_all + pb] + gram[a][b];

@@ -152,23 +152,30 @@ pub(crate) fn dot<W: Wide>(w: W, a: &[Lane], b: &[Lane]) -> f64 {
     w.sum(acc)
 }
 
-/// g_ab = x_aᵀ y_b for b ≤ a (the lower triangle) in one pass over the
-/// lanes, each sum as [`dot`]'s; the N vectors of each side equally long.
+/// y_b = l ∘ x_b into `y` (N consecutive vectors of x's length) and
+/// g_ab = x_aᵀ y_b for b ≤ a (the lower triangle), in one pass over the
+/// lanes: the products of [`product`] and the sums of [`dot`], bit for bit.
 #[inline(always)]
-pub(crate) fn gram_lower<W: Wide, const N: usize>(
+pub(crate) fn scaled_gram_lower<W: Wide, const N: usize>(
     w: W,
     x: [&[Lane]; N],
-    y: [&[Lane]; N],
+    l: &[Lane],
+    y: &mut [Lane],
 ) -> [[f64; N]; N] {
-    let n = x[0].len();
-    let (x, y) = (x.map(|v| &v[..n]), y.map(|v| &v[..n]));
+    let n = x[0].len().min(l.len()).min(y.len() / N.max(1));
+    let x = x.map(|v| &v[..n]);
+    let l = &l[..n];
     let mut acc = [[w.splat(0.0); N]; N];
     for k in 0..n {
-        let yk: [W::V; N] = std::array::from_fn(|b| w.load(&y[b][k]));
+        let lk = w.load(&l[k]);
+        let xk: [W::V; N] = std::array::from_fn(|a| w.load(&x[a][k]));
+        let yk: [W::V; N] = std::array::from_fn(|b| w.mul(lk, xk[b]));
+        for (b, &v) in yk.iter().enumerate() {
+            w.store(&mut y[b * n + k], v);
+        }
         for a in 0..N {
-            let xa = w.load(&x[a][k]);
             for b in 0..=a {
-                acc[a][b] = w.add(acc[a][b], w.mul(xa, yk[b]));
+                acc[a][b] = w.add(acc[a][b], w.mul(xk[a], yk[b]));
             }
         }
     }
@@ -333,7 +340,7 @@ pub(crate) fn central_differences<W: Wide>(
 
 #[cfg(test)]
 mod tests {
-    use super::{dot, dot3, gram_lower, matvec_columns, to_lanes, Portable};
+    use super::{dot, dot3, matvec_columns, product, scaled_gram_lower, to_lanes, Portable};
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4x3};
 
@@ -392,9 +399,10 @@ mod tests {
         }
     }
 
-    /// The one-pass lower triangle gives each pair's dot bit for bit.
+    /// The one-pass scaled vectors and lower triangle give product's and
+    /// dot's bits.
     #[test]
-    fn the_gram_triangle_gives_the_bits_of_the_dots() {
+    fn the_scaled_gram_triangle_gives_the_bits_of_product_and_dot() {
         let v = |s: f64| {
             to_lanes(
                 &(0..19)
@@ -403,17 +411,19 @@ mod tests {
             )
         };
         let x = [v(0.3), v(1.1), v(2.7), v(0.05)];
-        let y = [v(0.9), v(1.7), v(0.2), v(3.3)];
-        let g = gram_lower(
-            Portable,
-            x.each_ref().map(|v| v.as_slice()),
-            y.each_ref().map(|v| v.as_slice()),
-        );
+        let l = v(0.77);
+        let mut y = vec![[0.0; 4]; 4 * l.len()];
+        let g = scaled_gram_lower(Portable, x.each_ref().map(|v| v.as_slice()), &l, &mut y);
         for a in 0..4 {
+            let mut want = vec![[0.0; 4]; l.len()];
+            product(Portable, &l, &x[a], &mut want);
+            let got = &y[a * l.len()..(a + 1) * l.len()];
+            assert_eq!(got.as_flattened(), want.as_flattened(), "{a}");
             for b in 0..=a {
+                let yb = &y[b * l.len()..(b + 1) * l.len()];
                 assert_eq!(
                     g[a][b].to_bits(),
-                    dot(Portable, &x[a], &y[b]).to_bits(),
+                    dot(Portable, &x[a], yb).to_bits(),
                     "{a}, {b}"
                 );
             }
