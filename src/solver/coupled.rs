@@ -619,12 +619,18 @@ impl<'a> CoupledStepper<'a> {
                 }
             }
         }
-        for (a, &pa) in self.woodbury.iter().enumerate() {
-            let ca = self.damped[pa];
-            let psi = self.shapes.psi_lanes(ca);
-            let (yn, zn) = split_levels(&self.d_next, rl);
-            let spring = &self.spring_terms[self.spring[ca].clone()];
-            self.lambda[a] = lanes::dot(w, psi, yn) - spring_end(spring, zn);
+        match m {
+            2 => self.multipliers_fixed::<2, W>(w),
+            4 => self.multipliers_fixed::<4, W>(w),
+            _ => {
+                for (a, &pa) in self.woodbury.iter().enumerate() {
+                    let ca = self.damped[pa];
+                    let psi = self.shapes.psi_lanes(ca);
+                    let (yn, zn) = split_levels(&self.d_next, rl);
+                    let spring = &self.spring_terms[self.spring[ca].clone()];
+                    self.lambda[a] = lanes::dot(w, psi, yn) - spring_end(spring, zn);
+                }
+            }
         }
         // S is symmetric positive definite (D⁻¹ > 0, B⁻¹ SPD); the in-place
         // Cholesky reads its lower triangle only and cannot fail for physical
@@ -644,11 +650,20 @@ impl<'a> CoupledStepper<'a> {
         if !solved {
             self.lambda[..m].fill(f64::NAN);
         }
+        let (yn, zn) = split_levels_mut(&mut self.d_next, rl);
+        // y − Σ λ_b w_b, each term as y + (−λ_b) w_b in b order: the same bits.
+        match m {
+            2 => lanes::subtract_combination::<W, 2>(w, &self.lambda, &self.lpsi, yn),
+            4 => lanes::subtract_combination::<W, 4>(w, &self.lambda, &self.lpsi, yn),
+            _ => {
+                for b in 0..m {
+                    let lpsi = &self.lpsi[b * rl..(b + 1) * rl];
+                    lanes::axpy(w, -self.lambda[b], lpsi, yn);
+                }
+            }
+        }
         for b in 0..m {
             let lb = self.lambda[b];
-            let (yn, zn) = split_levels_mut(&mut self.d_next, rl);
-            // y − λ w, as y + (−λ) w: the same bits.
-            lanes::axpy(w, -lb, &self.lpsi[b * rl..(b + 1) * rl], yn);
             let cb = self.damped[self.woodbury[b]];
             let o = self.contacts[cb].dof_offset;
             for (d, w) in zn[o..].iter_mut().zip(&self.lhs_inv_ell[cb]) {
@@ -677,6 +692,23 @@ impl<'a> CoupledStepper<'a> {
             for (b, &pb) in positions.iter().enumerate().take(a + 1) {
                 self.s[a * N + b] = self.s_const[pa * m_all + pb] + gram[a][b];
             }
+        }
+    }
+
+    /// λ_a = gₐᵀu (ψₐᵀ of the predicted modes less ℓₐᵀ of the predicted
+    /// vehicle dofs) for exactly N contacts in the update, the modal dots in
+    /// one pass.
+    #[inline(always)]
+    fn multipliers_fixed<const N: usize, W: Wide>(&mut self, w: W) {
+        let Some(positions) = self.woodbury.get(..N) else {
+            return;
+        };
+        let contact: [usize; N] = std::array::from_fn(|a| self.damped[positions[a]]);
+        let psi: [&[Lane]; N] = contact.map(|c| self.shapes.psi_lanes(c));
+        let (yn, zn) = split_levels(&self.d_next, self.rl);
+        let modal = lanes::dots_with(w, psi, yn);
+        for ((l, &c), d) in self.lambda.iter_mut().zip(&contact).zip(modal) {
+            *l = d - spring_end(&self.spring_terms[self.spring[c].clone()], zn);
         }
     }
 

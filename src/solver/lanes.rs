@@ -188,6 +188,47 @@ pub(crate) fn scaled_gram_lower<W: Wide, const N: usize>(
     out
 }
 
+/// (x_aᵀy)_a for N vectors x_a of y's length in one pass over y, each sum
+/// as [`dot`]'s.
+#[inline(always)]
+pub(crate) fn dots_with<W: Wide, const N: usize>(w: W, x: [&[Lane]; N], y: &[Lane]) -> [f64; N] {
+    let n = x.iter().fold(y.len(), |n, v| n.min(v.len()));
+    let (x, y) = (x.map(|v| &v[..n]), &y[..n]);
+    let mut acc = [w.splat(0.0); N];
+    for k in 0..n {
+        let yk = w.load(&y[k]);
+        for a in 0..N {
+            acc[a] = w.add(acc[a], w.mul(w.load(&x[a][k]), yk));
+        }
+    }
+    acc.map(|v| w.sum(v))
+}
+
+/// y ← y + (−c₀) x₀ + … + (−c_{N−1}) x_{N−1} for the N consecutive vectors
+/// of `xs` (each y.len() lanes), added in that order: the bits of one
+/// [`axpy`] with −c_b per vector, in one pass over y.
+#[inline(always)]
+pub(crate) fn subtract_combination<W: Wide, const N: usize>(
+    w: W,
+    c: &[f64],
+    xs: &[Lane],
+    y: &mut [Lane],
+) {
+    let n = y.len();
+    let (Some(c), Some(xs)) = (c.get(..N), xs.get(..N * n)) else {
+        return;
+    };
+    let scale: [W::V; N] = std::array::from_fn(|b| w.splat(-c[b]));
+    let x: [&[Lane]; N] = std::array::from_fn(|b| &xs[b * n..(b + 1) * n]);
+    for (k, yk) in y.iter_mut().enumerate() {
+        let mut v = w.load(yk);
+        for b in 0..N {
+            v = w.add(v, w.mul(scale[b], w.load(&x[b][k])));
+        }
+        w.store(yk, v);
+    }
+}
+
 /// (aᵀx, aᵀy, bᵀx) in one pass.
 #[inline(always)]
 pub(crate) fn dot3<W: Wide>(
@@ -340,7 +381,10 @@ pub(crate) fn central_differences<W: Wide>(
 
 #[cfg(test)]
 mod tests {
-    use super::{dot, dot3, matvec_columns, product, scaled_gram_lower, to_lanes, Portable};
+    use super::{
+        axpy, dot, dot3, dots_with, matvec_columns, product, scaled_gram_lower,
+        subtract_combination, to_lanes, Portable,
+    };
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4x3};
 
@@ -428,5 +472,37 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The one-pass dots and combination give dot's and axpy's bits.
+    #[test]
+    fn one_pass_dots_and_combination_give_the_bits_of_dot_and_axpy() {
+        let v = |s: f64| {
+            to_lanes(
+                &(0..19)
+                    .map(|k| (k as f64 * s).sin() * 1e2)
+                    .collect::<Vec<_>>(),
+            )
+        };
+        let x = [v(0.3), v(1.1), v(2.7), v(0.05)];
+        let y = v(0.77);
+        let d = dots_with(Portable, x.each_ref().map(|v| v.as_slice()), &y);
+        for a in 0..4 {
+            assert_eq!(d[a].to_bits(), dot(Portable, &x[a], &y).to_bits(), "{a}");
+        }
+        let c = [0.37, -2.5, 1e-3, 7.0];
+        let xs: Vec<_> = x.iter().flat_map(|v| v.iter().copied()).collect();
+        let (mut once, mut each) = (y.clone(), y.clone());
+        subtract_combination::<_, 4>(Portable, &c, &xs, &mut once);
+        for (cb, xb) in c.iter().zip(&x) {
+            axpy(Portable, -cb, xb, &mut each);
+        }
+        let bits = |v: &[[f64; 4]]| {
+            v.as_flattened()
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&once), bits(&each));
     }
 }
