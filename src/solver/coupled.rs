@@ -682,8 +682,10 @@ impl<'a> CoupledStepper<'a> {
         let Some(positions) = self.woodbury.get(..N) else {
             return;
         };
-        let psi: [&[Lane]; N] =
-            std::array::from_fn(|a| self.shapes.psi_lanes(self.damped[positions[a]]));
+        let mut psi: [&[Lane]; N] = [&[]; N];
+        for (p, &pa) in psi.iter_mut().zip(positions) {
+            *p = self.shapes.psi_lanes(self.damped[pa]);
+        }
         let Some(lpsi) = self.lpsi.get_mut(..N * rl) else {
             return;
         };
@@ -703,8 +705,11 @@ impl<'a> CoupledStepper<'a> {
         let Some(positions) = self.woodbury.get(..N) else {
             return;
         };
-        let contact: [usize; N] = std::array::from_fn(|a| self.damped[positions[a]]);
-        let psi: [&[Lane]; N] = contact.map(|c| self.shapes.psi_lanes(c));
+        let (mut contact, mut psi) = ([0; N], [&[][..]; N]);
+        for ((c, p), &pa) in contact.iter_mut().zip(&mut psi).zip(positions) {
+            *c = self.damped[pa];
+            *p = self.shapes.psi_lanes(*c);
+        }
         let (yn, zn) = split_levels(&self.d_next, self.rl);
         let modal = lanes::dots_with(w, psi, yn);
         for ((l, &c), d) in self.lambda.iter_mut().zip(&contact).zip(modal) {

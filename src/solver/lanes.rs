@@ -163,15 +163,20 @@ pub(crate) fn scaled_gram_lower<W: Wide, const N: usize>(
     y: &mut [Lane],
 ) -> [[f64; N]; N] {
     let n = x[0].len().min(l.len()).min(y.len() / N.max(1));
-    let x = x.map(|v| &v[..n]);
+    let mut xs = x;
+    for v in &mut xs {
+        *v = &v[..n];
+    }
     let l = &l[..n];
-    let mut acc = [[w.splat(0.0); N]; N];
+    let zero = w.splat(0.0);
+    let mut acc = [[zero; N]; N];
     for k in 0..n {
         let lk = w.load(&l[k]);
-        let xk: [W::V; N] = std::array::from_fn(|a| w.load(&x[a][k]));
-        let yk: [W::V; N] = std::array::from_fn(|b| w.mul(lk, xk[b]));
-        for (b, &v) in yk.iter().enumerate() {
-            w.store(&mut y[b * n + k], v);
+        let (mut xk, mut yk) = ([zero; N], [zero; N]);
+        for b in 0..N {
+            xk[b] = w.load(&xs[b][k]);
+            yk[b] = w.mul(lk, xk[b]);
+            w.store(&mut y[b * n + k], yk[b]);
         }
         for a in 0..N {
             for b in 0..=a {
@@ -193,15 +198,23 @@ pub(crate) fn scaled_gram_lower<W: Wide, const N: usize>(
 #[inline(always)]
 pub(crate) fn dots_with<W: Wide, const N: usize>(w: W, x: [&[Lane]; N], y: &[Lane]) -> [f64; N] {
     let n = x.iter().fold(y.len(), |n, v| n.min(v.len()));
-    let (x, y) = (x.map(|v| &v[..n]), &y[..n]);
+    let mut xs = x;
+    for v in &mut xs {
+        *v = &v[..n];
+    }
+    let y = &y[..n];
     let mut acc = [w.splat(0.0); N];
     for k in 0..n {
         let yk = w.load(&y[k]);
         for a in 0..N {
-            acc[a] = w.add(acc[a], w.mul(w.load(&x[a][k]), yk));
+            acc[a] = w.add(acc[a], w.mul(w.load(&xs[a][k]), yk));
         }
     }
-    acc.map(|v| w.sum(v))
+    let mut out = [0.0; N];
+    for (o, v) in out.iter_mut().zip(acc) {
+        *o = w.sum(v);
+    }
+    out
 }
 
 /// y ← y + (−c₀) x₀ + … + (−c_{N−1}) x_{N−1} for the N consecutive vectors
@@ -218,8 +231,12 @@ pub(crate) fn subtract_combination<W: Wide, const N: usize>(
     let (Some(c), Some(xs)) = (c.get(..N), xs.get(..N * n)) else {
         return;
     };
-    let scale: [W::V; N] = std::array::from_fn(|b| w.splat(-c[b]));
-    let x: [&[Lane]; N] = std::array::from_fn(|b| &xs[b * n..(b + 1) * n]);
+    let mut scale = [w.splat(0.0); N];
+    let mut x: [&[Lane]; N] = [&[]; N];
+    for b in 0..N {
+        scale[b] = w.splat(-c[b]);
+        x[b] = &xs[b * n..(b + 1) * n];
+    }
     for (k, yk) in y.iter_mut().enumerate() {
         let mut v = w.load(yk);
         for b in 0..N {
