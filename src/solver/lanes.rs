@@ -193,6 +193,42 @@ pub(crate) fn scaled_gram_lower<W: Wide, const N: usize>(
     out
 }
 
+/// g_ab = x_aᵀ y_b for all a, b in one pass over the lanes, each sum as
+/// [`dot`]'s; the N vectors of each side equally long.
+#[inline(always)]
+pub(crate) fn gram_full<W: Wide, const N: usize>(
+    w: W,
+    x: [&[Lane]; N],
+    y: [&[Lane]; N],
+) -> [[f64; N]; N] {
+    let n = x.iter().chain(&y).fold(usize::MAX, |n, v| n.min(v.len()));
+    let (mut xs, mut ys) = (x, y);
+    for v in xs.iter_mut().chain(ys.iter_mut()) {
+        *v = &v[..n];
+    }
+    let zero = w.splat(0.0);
+    let mut acc = [[zero; N]; N];
+    for k in 0..n {
+        let mut yk = [zero; N];
+        for b in 0..N {
+            yk[b] = w.load(&ys[b][k]);
+        }
+        for a in 0..N {
+            let xa = w.load(&xs[a][k]);
+            for b in 0..N {
+                acc[a][b] = w.add(acc[a][b], w.mul(xa, yk[b]));
+            }
+        }
+    }
+    let mut out = [[0.0; N]; N];
+    for a in 0..N {
+        for b in 0..N {
+            out[a][b] = w.sum(acc[a][b]);
+        }
+    }
+    out
+}
+
 /// (x_aᵀy)_a for N vectors x_a of y's length in one pass over y, each sum
 /// as [`dot`]'s.
 #[inline(always)]
@@ -399,7 +435,7 @@ pub(crate) fn central_differences<W: Wide>(
 #[cfg(test)]
 mod tests {
     use super::{
-        axpy, dot, dot3, dots_with, matvec_columns, product, scaled_gram_lower,
+        axpy, dot, dot3, dots_with, gram_full, matvec_columns, product, scaled_gram_lower,
         subtract_combination, to_lanes, Portable,
     };
     use crate::solver::dense;
@@ -504,6 +540,21 @@ mod tests {
         let x = [v(0.3), v(1.1), v(2.7), v(0.05)];
         let y = v(0.77);
         let d = dots_with(Portable, x.each_ref().map(|v| v.as_slice()), &y);
+        let z = [v(0.9), v(1.7), v(0.2), v(3.3)];
+        let g = gram_full(
+            Portable,
+            x.each_ref().map(|v| v.as_slice()),
+            z.each_ref().map(|v| v.as_slice()),
+        );
+        for a in 0..4 {
+            for b in 0..4 {
+                assert_eq!(
+                    g[a][b].to_bits(),
+                    dot(Portable, &x[a], &z[b]).to_bits(),
+                    "{a}, {b}"
+                );
+            }
+        }
         for a in 0..4 {
             assert_eq!(d[a].to_bits(), dot(Portable, &x[a], &y).to_bits(), "{a}");
         }

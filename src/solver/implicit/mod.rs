@@ -820,38 +820,92 @@ impl<'a> ImplicitStepper<'a> {
             let hat = &mut self.psi_hat[a * rl..(a + 1) * rl];
             lanes::add_scaled(w, psi_a, sigma, dpsi_a, hat);
         }
-        for (a, &pa) in self.woodbury.iter().enumerate() {
-            let ca = self.tyres[pa];
-            let p = self.p[pa];
-            let hat = &self.psi_hat[a * rl..(a + 1) * rl];
-            for (b, &pb) in self.woodbury.iter().enumerate() {
-                let wr = &self.wr[b * rl..(b + 1) * rl];
-                let v = p * (lanes::dot(w, hat, wr) + self.ell_binv_ell[pa * m_all + pb]);
-                self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
+        match m {
+            2 => self.capacitance_fixed::<2, W>(w),
+            4 => self.capacitance_fixed::<4, W>(w),
+            _ => {
+                for (a, &pa) in self.woodbury.iter().enumerate() {
+                    let ca = self.tyres[pa];
+                    let p = self.p[pa];
+                    let hat = &self.psi_hat[a * rl..(a + 1) * rl];
+                    for (b, &pb) in self.woodbury.iter().enumerate() {
+                        let wr = &self.wr[b * rl..(b + 1) * rl];
+                        let v = p * (lanes::dot(w, hat, wr) + self.ell_binv_ell[pa * m_all + pb]);
+                        self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
+                    }
+                    let c = &self.contacts[ca];
+                    let o = rp + c.dof_offset;
+                    let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
+                    self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
+                }
             }
-            let c = &self.contacts[ca];
-            let o = rp + c.dof_offset;
-            let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
-            self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
         }
         // S = I + UᵀB⁻¹G is nonsingular whenever A is (det A = det B · det S);
         // a zero pivot can only come from non-physical input and surfaces as a
         // non-finite state, caught by the divergence check.
-        if lu_in_place(&mut self.s, &mut self.pivots, m) {
-            lu_solve(&self.s, &self.pivots, &mut self.lambda, m);
-        } else {
+        let solved = match m {
+            2 => lu_solve_fixed::<2>(&self.s, &mut self.lambda),
+            4 => lu_solve_fixed::<4>(&self.s, &mut self.lambda),
+            _ => {
+                let ok = lu_in_place(&mut self.s, &mut self.pivots, m);
+                if ok {
+                    lu_solve(&self.s, &self.pivots, &mut self.lambda, m);
+                }
+                ok
+            }
+        };
+        if !solved {
             self.lambda[..m].fill(f64::NAN);
+        }
+        // x − Σ λ_b w_b, each term as x + (−λ_b) w_b in b order: the same bits.
+        let x = modal_mut(&mut self.rhs, rl);
+        match m {
+            2 => lanes::subtract_combination::<W, 2>(w, &self.lambda, &self.wr, x),
+            4 => lanes::subtract_combination::<W, 4>(w, &self.lambda, &self.wr, x),
+            _ => {
+                for b in 0..m {
+                    let wr = &self.wr[b * rl..(b + 1) * rl];
+                    lanes::axpy(w, -self.lambda[b], wr, x);
+                }
+            }
         }
         for (b, &pb) in self.woodbury.iter().enumerate() {
             let cb = self.tyres[pb];
             let lb = self.lambda[b];
-            // x − λ w, as x + (−λ) w: the same bits.
-            let wr = &self.wr[b * rl..(b + 1) * rl];
-            lanes::axpy(w, -lb, wr, modal_mut(&mut self.rhs, rl));
             let o = rp + self.contacts[cb].dof_offset;
             for (k, x) in self.binv_ell[pb].iter().enumerate() {
                 self.rhs[o + k] += lb * x;
             }
+        }
+    }
+
+    /// S and the right-hand side λ for exactly N tyres in the update: the
+    /// N² dots ψ̂ₐᵀ(B_r⁻¹ψ_b) and the N dots ψ̂ₐᵀx in one pass over the modes
+    /// each ([`lanes::gram_full`], [`lanes::dots_with`]: [`lanes::dot`]'s
+    /// sums).
+    #[inline(always)]
+    fn capacitance_fixed<const N: usize, W: Wide>(&mut self, w: W) {
+        let (rl, rp, m_all) = (self.rl, 4 * self.rl, self.tyres.len());
+        let Some(positions) = self.woodbury.get(..N) else {
+            return;
+        };
+        let (mut hat, mut wr): ([&[Lane]; N], [&[Lane]; N]) = ([&[]; N], [&[]; N]);
+        for b in 0..N {
+            hat[b] = &self.psi_hat[b * rl..(b + 1) * rl];
+            wr[b] = &self.wr[b * rl..(b + 1) * rl];
+        }
+        let gram = lanes::gram_full(w, hat, wr);
+        let modal_dots = lanes::dots_with(w, hat, modal(&self.rhs, rl));
+        for (a, &pa) in positions.iter().enumerate() {
+            let p = self.p[pa];
+            for (b, &pb) in positions.iter().enumerate() {
+                let v = p * (gram[a][b] + self.ell_binv_ell[pa * m_all + pb]);
+                self.s[a * N + b] = v + if a == b { 1.0 } else { 0.0 };
+            }
+            let c = &self.contacts[self.tyres[pa]];
+            let o = rp + c.dof_offset;
+            let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
+            self.lambda[a] = p * (modal_dots[a] - lu);
         }
     }
 
@@ -930,6 +984,66 @@ fn lu_in_place(s: &mut [f64], pivots: &mut [usize], m: usize) -> bool {
     true
 }
 
+/// b ← S⁻¹ b for S of exactly N×N (row-major): [`lu_in_place`] and
+/// [`lu_solve`]'s operations in their order on arrays of a size the
+/// compiler knows (one vehicle's two or four tyres). False on a zero or
+/// non-finite pivot.
+#[inline(always)]
+fn lu_solve_fixed<const N: usize>(s: &[f64], b: &mut [f64]) -> bool {
+    let (Some(s), Some(b)) = (s.get(..N * N), b.get_mut(..N)) else {
+        return false;
+    };
+    let mut a = [[0.0; N]; N];
+    for (i, row) in a.iter_mut().enumerate() {
+        row.copy_from_slice(&s[i * N..(i + 1) * N]);
+    }
+    let mut pivots = [0; N];
+    for k in 0..N {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in k + 1..N {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        pivots[k] = p;
+        if p != k {
+            a.swap(k, p);
+        }
+        let inv = 1.0 / a[k][k];
+        for i in k + 1..N {
+            let l = a[i][k] * inv;
+            a[i][k] = l;
+            for j in k + 1..N {
+                a[i][j] -= l * a[k][j];
+            }
+        }
+    }
+    for k in 0..N {
+        b.swap(k, pivots[k]);
+    }
+    for i in 0..N {
+        let mut v = b[i];
+        for j in 0..i {
+            v -= a[i][j] * b[j];
+        }
+        b[i] = v;
+    }
+    for i in (0..N).rev() {
+        let mut v = b[i];
+        for j in i + 1..N {
+            v -= a[i][j] * b[j];
+        }
+        b[i] = v / a[i][i];
+    }
+    true
+}
+
 /// Solves (LU) x = b in place after [`lu_in_place`].
 #[inline(always)]
 fn lu_solve(s: &[f64], pivots: &[usize], b: &mut [f64], m: usize) {
@@ -981,5 +1095,42 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod small_solve_tests {
+    use super::{lu_in_place, lu_solve, lu_solve_fixed};
+
+    /// The fixed-size LU gives the general one's bits, pivoting included,
+    /// and refuses a singular matrix.
+    #[test]
+    fn the_fixed_size_lu_gives_the_bits_of_the_general_one() {
+        for seed in [0.1, 1.7, 4.2, 9.9] {
+            for n in [2, 4] {
+                // Small diagonal, so the pivot search swaps rows.
+                let s: Vec<f64> = (0..n * n)
+                    .map(|k| {
+                        ((k as f64 + seed) * 0.731).sin()
+                            + if k % (n + 1) == 0 { 1e-3 } else { 0.0 }
+                    })
+                    .collect();
+                let b: Vec<f64> = (0..n).map(|k| (k as f64 - seed).cos() * 1e3).collect();
+                let (mut lu, mut pivots, mut general) = (s.clone(), vec![0; n], b.clone());
+                assert!(lu_in_place(&mut lu, &mut pivots, n));
+                lu_solve(&lu, &pivots, &mut general, n);
+                let mut fixed = b.clone();
+                let ok = if n == 2 {
+                    lu_solve_fixed::<2>(&s, &mut fixed)
+                } else {
+                    lu_solve_fixed::<4>(&s, &mut fixed)
+                };
+                assert!(ok);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fixed), bits(&general), "n = {n}, seed {seed}");
+            }
+        }
+        let mut rhs = [1.0, 1.0];
+        assert!(!lu_solve_fixed::<2>(&[1.0, 2.0, 2.0, 4.0], &mut rhs));
     }
 }
