@@ -24,6 +24,11 @@
 //!   four-lane chunks ([`crate::solver::lanes`]), so the r-long loops run
 //!   whole SIMD operations without a scalar remainder; the dot products sum
 //!   in four interleaved lanes.
+//! - For two or four damped tyres (one vehicle) S's lower triangle with L∘ψ,
+//!   the multipliers and the correction take one pass over the modes each,
+//!   and the Cholesky runs on fixed-size arrays, in the general code's order.
+//! - ℓᵀz sums ℓ's nonzero entries only; the vehicle blocks are stored by
+//!   columns, four rows per lane.
 
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]

@@ -65,6 +65,12 @@
 //! formed. Since N is affine, the new tyre forces follow from the solved
 //! multipliers, fₙ₊₁ = f* + λ'/(1−α_f) (λ' = S⁻¹UᵀB⁻¹rhs = Uᵀaₙ₊₁), with no
 //! second pass over the modes.
+//!
+//! The modal part of each level is held in zero-padded four-lane chunks
+//! ([`crate::solver::lanes`]); for two or four tyres (one vehicle) S, its
+//! right-hand side and the correction each take one pass over the modes and
+//! the LU runs on fixed-size arrays, with the general code's operations in
+//! the same order.
 
 // Index loops mirror the equations and walk several arrays in step.
 #![allow(clippy::needless_range_loop)]
