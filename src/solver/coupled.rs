@@ -95,12 +95,6 @@ pub struct CoupledStepper<'a> {
     /// Two vehicles' dofs of lanes (the largest vehicle): its block's
     /// products with δₙ and δₙ₋₁.
     vehicle_scratch: Vec<Lane>,
-    /// Per contact: its range in `spring_terms`, ℓ's nonzero entries as
-    /// (index in the vehicle part z, value). ℓ picks the tyre's spring end
-    /// from its vehicle's dofs, mostly one or two of them, so ℓᵀz sums only
-    /// those (the same sum: the skipped terms are zeros).
-    spring: Vec<std::ops::Range<usize>>,
-    spring_terms: Vec<(usize, f64)>,
     omega2: Vec<f64>,
     /// 1 / (1/Δt² + 2ξω/2Δt) per mode.
     lhs_inv_modal: Vec<Lane>,
@@ -223,16 +217,6 @@ impl<'a> CoupledStepper<'a> {
             .map(|v| lane_count(v.ndv))
             .max()
             .unwrap_or(0);
-        let mut spring_terms = Vec::new();
-        let spring = contacts
-            .iter()
-            .map(|c| {
-                let first = spring_terms.len();
-                let nonzero = c.ell.iter().enumerate().filter(|(_, l)| **l != 0.0);
-                spring_terms.extend(nonzero.map(|(k, &l)| (c.dof_offset + k, l)));
-                first..spring_terms.len()
-            })
-            .collect();
         let damped: Vec<usize> = contacts
             .iter()
             .enumerate()
@@ -266,8 +250,6 @@ impl<'a> CoupledStepper<'a> {
             lhs_inv_ell,
             lhs_inv_ell_lanes,
             vehicle_scratch: vec![[0.0; 4]; 2 * most_lanes],
-            spring,
-            spring_terms,
             omega2,
             lhs_inv_modal: to_lanes(&lhs_inv_modal),
             alpha: to_lanes(&alpha),
@@ -484,8 +466,7 @@ impl<'a> CoupledStepper<'a> {
                 let (psi, dpsi) = (self.shapes.psi_lanes(ci), self.shapes.dpsi_lanes(ci));
                 let (w, w_prev, dw) = lanes::dot3(w, psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
-                let spring = &self.spring_terms[self.spring[ci].clone()];
-                let (u, u_prev) = (spring_end(spring, z), spring_end(spring, zp));
+                let (u, u_prev) = (c.spring_end_of(z), c.spring_end_of(zp));
                 t.w = w;
                 t.conv = conv;
                 t.u = u;
@@ -632,8 +613,7 @@ impl<'a> CoupledStepper<'a> {
                     let ca = self.damped[pa];
                     let psi = self.shapes.psi_lanes(ca);
                     let (yn, zn) = split_levels(&self.d_next, rl);
-                    let spring = &self.spring_terms[self.spring[ca].clone()];
-                    self.lambda[a] = lanes::dot(w, psi, yn) - spring_end(spring, zn);
+                    self.lambda[a] = lanes::dot(w, psi, yn) - self.contacts[ca].spring_end_of(zn);
                 }
             }
         }
@@ -718,7 +698,7 @@ impl<'a> CoupledStepper<'a> {
         let (yn, zn) = split_levels(&self.d_next, self.rl);
         let modal = lanes::dots_with(w, psi, yn);
         for ((l, &c), d) in self.lambda.iter_mut().zip(&contact).zip(modal) {
-            *l = d - spring_end(&self.spring_terms[self.spring[c].clone()], zn);
+            *l = d - self.contacts[c].spring_end_of(zn);
         }
     }
 
@@ -763,8 +743,7 @@ impl<'a> CoupledStepper<'a> {
                 *deck = t.w;
                 snap.gap[ci] = (t.u - t.w - t.road).max(0.0);
                 let w_dot = lanes::dot(w, psi, &self.y_rate) + t.conv;
-                let spring = &self.spring_terms[self.spring[ci].clone()];
-                let u_dot = spring_end(spring, &snap.z_dot);
+                let u_dot = c.spring_end_of(&snap.z_dot);
                 c.kt * (t.w + t.road - t.u) + c.ct * (w_dot + t.road_rate - u_dot)
             } else {
                 *deck = lanes::dot(w, self.shapes.psi_lanes(ci), y);
@@ -785,13 +764,6 @@ fn columns_in_lanes(m: &nalgebra::DMatrix<f64>) -> Vec<Lane> {
     m.column_iter()
         .flat_map(|col| to_lanes(&col.iter().copied().collect::<Vec<_>>()))
         .collect()
-}
-
-/// ℓᵀz from ℓ's nonzero entries (index in z, value), summed in index order
-/// from −0 as [`dot`] sums the dense vectors.
-#[inline(always)]
-fn spring_end(terms: &[(usize, f64)], z: &[f64]) -> f64 {
-    terms.iter().fold(-0.0, |s, &(k, l)| s + l * z[k])
 }
 
 /// A level δ as its modal lanes and its vehicle dofs.

@@ -74,6 +74,10 @@ pub(crate) struct ContactRef {
     pub ndv: usize,
     /// ℓ (empty for a force contact).
     pub ell: Vec<f64>,
+    /// ℓ's nonzero entries as (index in the vehicle part z of a state,
+    /// value): a tyre's spring end is mostly one or two of its vehicle's
+    /// dofs ([`Self::spring_end_of`]).
+    pub spring_terms: Vec<(usize, f64)>,
     /// k_t [N/m], c_t [N s/m] (0 for a force contact).
     pub kt: f64,
     pub ct: f64,
@@ -84,6 +88,14 @@ pub(crate) struct ContactRef {
 }
 
 impl ContactRef {
+    /// ℓᵀz from ℓ's nonzero entries, summed in index order from −0 as the
+    /// dense sum over ℓ runs (the skipped terms are zeros): the same value,
+    /// a few products instead of ndv.
+    #[inline(always)]
+    pub fn spring_end_of(&self, z: &[f64]) -> f64 {
+        self.spring_terms.iter().fold(-0.0, |s, &(k, l)| s + l * z[k])
+    }
+
     /// ℓᵀ z: the tyre's spring end (or its rate, for a velocity vector) from
     /// the vehicle part `z` of a state (all vehicles, flat order).
     pub fn spring_end(&self, z: &[f64]) -> f64 {
@@ -152,12 +164,19 @@ impl Problem {
                     }
                     ContactLaw::Force { load } => (Vec::new(), 0.0, 0.0, *load, false),
                 };
+                let spring_terms = ell
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, l)| **l != 0.0)
+                    .map(|(k, &l)| (offsets[vi] + k, l))
+                    .collect();
                 out.push(ContactRef {
                     vehicle: vi,
                     local: ci,
                     dof_offset: offsets[vi],
                     ndv,
                     ell,
+                    spring_terms,
                     kt,
                     ct,
                     load,

@@ -514,9 +514,7 @@ impl<'a> ImplicitStepper<'a> {
             force[ci] = if !self.contact.is_active(ci) {
                 0.0
             } else if c.is_tyre {
-                let o = rp + c.dof_offset;
-                let u = dot(&c.ell, &d[o..o + c.ndv]);
-                let u_dot = dot(&c.ell, &v[o..o + c.ndv]);
+                let (u, u_dot) = (c.spring_end_of(&d[rp..]), c.spring_end_of(&v[rp..]));
                 let conv = self.vehicles[c.vehicle].velocity * slope;
                 c.kt * (w - u + self.road[ci]) + c.ct * (w_dot - u_dot + conv + self.road_rate[ci])
             } else {
@@ -840,8 +838,7 @@ impl<'a> ImplicitStepper<'a> {
                         self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
                     }
                     let c = &self.contacts[ca];
-                    let o = rp + c.dof_offset;
-                    let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
+                    let lu = c.spring_end_of(&self.rhs[rp..]);
                     self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
                 }
             }
@@ -909,8 +906,7 @@ impl<'a> ImplicitStepper<'a> {
                 self.s[a * N + b] = v + if a == b { 1.0 } else { 0.0 };
             }
             let c = &self.contacts[self.tyres[pa]];
-            let o = rp + c.dof_offset;
-            let lu = dot(&c.ell, &self.rhs[o..o + c.ndv]);
+            let lu = c.spring_end_of(&self.rhs[rp..]);
             self.lambda[a] = p * (modal_dots[a] - lu);
         }
     }
