@@ -36,7 +36,7 @@
 use crate::solver::contact::ContactState;
 use crate::solver::contact_shape::ContactShapes;
 use crate::solver::dense::{dot, mat_vec_add, row_major};
-use crate::solver::lanes::{self, lane_count, to_lanes, Lane, Portable, Wide};
+use crate::solver::lanes::{self, columns_in_lanes, lane_count, to_lanes, Lane, Portable, Wide};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
 
@@ -756,14 +756,6 @@ impl<'a> CoupledStepper<'a> {
     pub fn snapshot(&self) -> &Snapshot {
         &self.snapshot
     }
-}
-
-/// A square matrix by columns, each column's entries in zero-padded lanes
-/// (column k at lanes k·⌈n/4⌉ …).
-fn columns_in_lanes(m: &nalgebra::DMatrix<f64>) -> Vec<Lane> {
-    m.column_iter()
-        .flat_map(|col| to_lanes(&col.iter().copied().collect::<Vec<_>>()))
-        .collect()
 }
 
 /// A level δ as its modal lanes and its vehicle dofs.

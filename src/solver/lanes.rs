@@ -27,6 +27,14 @@ pub(crate) fn to_lanes(values: &[f64]) -> Vec<Lane> {
     out
 }
 
+/// A square matrix by columns, each column's entries in zero-padded lanes
+/// (column k at lanes k·⌈n/4⌉ …), for [`matvec_columns`].
+pub(crate) fn columns_in_lanes(m: &nalgebra::DMatrix<f64>) -> Vec<Lane> {
+    m.column_iter()
+        .flat_map(|col| to_lanes(&col.iter().copied().collect::<Vec<_>>()))
+        .collect()
+}
+
 /// One four-lane register and the operations the kernels need, for the
 /// instruction set a step is compiled for. [`Portable`] runs anywhere;
 /// [`Avx2`] is one AVX register per lane (obtained only where the CPU has

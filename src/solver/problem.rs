@@ -93,7 +93,9 @@ impl ContactRef {
     /// a few products instead of ndv.
     #[inline(always)]
     pub fn spring_end_of(&self, z: &[f64]) -> f64 {
-        self.spring_terms.iter().fold(-0.0, |s, &(k, l)| s + l * z[k])
+        self.spring_terms
+            .iter()
+            .fold(-0.0, |s, &(k, l)| s + l * z[k])
     }
 
     /// ℓᵀ z: the tyre's spring end (or its rate, for a velocity vector) from

@@ -80,7 +80,7 @@ pub mod time_step;
 use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::contact_shape::ContactShapes;
 use crate::solver::dense::{dot, mat_vec_add, row_major};
-use crate::solver::lanes::{self, lane_count, to_lanes, Lane, Portable, Wide};
+use crate::solver::lanes::{self, columns_in_lanes, lane_count, to_lanes, Lane, Portable, Wide};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
 
@@ -135,6 +135,11 @@ struct VehicleBlock {
     stiffness: Vec<f64>,
     /// B_v⁻¹ = ((1−α_m)M_v + (1−α_f)(γh C_v + βh² K_v))⁻¹.
     b_inv: Vec<f64>,
+    /// B_v⁻¹, C_v and K_v by columns, four rows per lane
+    /// ([`lanes::matvec_columns`]).
+    b_inv_columns: Vec<Lane>,
+    damping_columns: Vec<Lane>,
+    stiffness_columns: Vec<Lane>,
     gravity: Vec<f64>,
     velocity: f64,
 }
@@ -203,8 +208,8 @@ pub struct ImplicitStepper<'a> {
     s: Vec<f64>,
     pivots: Vec<usize>,
     lambda: Vec<f64>,
-    /// One vehicle's dofs of scratch (the largest ndv).
-    scratch: Vec<f64>,
+    /// One vehicle's dofs of scratch in lanes (the largest ndv).
+    vehicle_lanes: Vec<Lane>,
     /// Index of the state held (t = step · dt).
     step: u64,
     /// False until the first [`Self::step`] has handed out the initial state.
@@ -273,6 +278,9 @@ impl<'a> ImplicitStepper<'a> {
                 damping: row_major(&v.damping),
                 stiffness: row_major(&v.stiffness),
                 b_inv: row_major(&b_inv),
+                b_inv_columns: columns_in_lanes(&b_inv),
+                damping_columns: columns_in_lanes(&v.damping),
+                stiffness_columns: columns_in_lanes(&v.stiffness),
                 gravity: v.gravity.iter().copied().collect(),
                 velocity: run.velocity,
             });
@@ -362,7 +370,7 @@ impl<'a> ImplicitStepper<'a> {
             s: vec![0.0; m * m],
             pivots: vec![0; m],
             lambda: vec![0.0; m],
-            scratch: vec![0.0; max_ndv],
+            vehicle_lanes: vec![[0.0; 4]; lane_count(max_ndv)],
             step: first,
             started: false,
             snapshot: Snapshot::for_problem(problem),
@@ -544,10 +552,22 @@ impl<'a> ImplicitStepper<'a> {
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let seg = &mut out[o..o + k];
-            for (i, s) in seg.iter_mut().enumerate() {
-                *s = -vb.gravity[i]
-                    + dot(&vb.damping[i * k..(i + 1) * k], &v[o..o + k])
-                    + dot(&vb.stiffness[i * k..(i + 1) * k], &d[o..o + k]);
+            let kl = lane_count(k);
+            if kl <= RESIDUAL_LANES {
+                // C_v v and K_v d four rows per lane, each row summed in order.
+                let (mut cv, mut kd) = ([[0.0; 4]; RESIDUAL_LANES], [[0.0; 4]; RESIDUAL_LANES]);
+                lanes::matvec_columns(w, &vb.damping_columns, &v[o..o + k], &mut cv[..kl]);
+                lanes::matvec_columns(w, &vb.stiffness_columns, &d[o..o + k], &mut kd[..kl]);
+                let rows = cv.as_flattened().iter().zip(kd.as_flattened());
+                for ((s, g), (c, k)) in seg.iter_mut().zip(&vb.gravity).zip(rows) {
+                    *s = -g + c + k;
+                }
+            } else {
+                for (i, s) in seg.iter_mut().enumerate() {
+                    *s = -vb.gravity[i]
+                        + dot(&vb.damping[i * k..(i + 1) * k], &v[o..o + k])
+                        + dot(&vb.stiffness[i * k..(i + 1) * k], &d[o..o + k]);
+                }
             }
         }
         self.forces_into(w, d, v, force, deck_w);
@@ -794,11 +814,13 @@ impl<'a> ImplicitStepper<'a> {
         lanes::scale(w, &self.b_inv_modal, modal_mut(&mut self.rhs, rl));
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
-            let tmp = &mut self.scratch[..k];
-            tmp.copy_from_slice(&self.rhs[o..o + k]);
-            let out = &mut self.rhs[o..o + k];
-            out.fill(0.0);
-            mat_vec_add(&vb.b_inv, tmp, out, 1.0);
+            let product = &mut self.vehicle_lanes[..lane_count(k)];
+            lanes::matvec_columns(w, &vb.b_inv_columns, &self.rhs[o..o + k], product);
+            // 0 + 1·(B_v⁻¹x)ᵢ: the bits of adding the product into a zeroed
+            // block, as the general matrix-vector kernel does.
+            for (out, p) in self.rhs[o..o + k].iter_mut().zip(product.as_flattened()) {
+                *out = 0.0 + 1.0 * p;
+            }
         }
         // The update holds the active tyres (`woodbury`, all of them unless
         // some separated), compact index a at tyre position pa; `p`,
@@ -938,6 +960,10 @@ impl<'a> ImplicitStepper<'a> {
         &self.snapshot
     }
 }
+
+/// Lanes of the residual's on-stack vehicle products: vehicles of up to 32
+/// dofs take them; larger ones the row-wise dots (the same sums).
+const RESIDUAL_LANES: usize = 8;
 
 /// The modal lanes of a level (its first `4 * rl` entries).
 #[inline(always)]
