@@ -449,6 +449,15 @@ mod tests {
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4x3};
 
+    /// 19 entries of a sine of frequency `s`, in lanes (the last one padded).
+    fn wave(s: f64) -> Vec<[f64; 4]> {
+        to_lanes(
+            &(0..19)
+                .map(|k| (k as f64 * s).sin() * 1e2)
+                .collect::<Vec<_>>(),
+        )
+    }
+
     /// The lane sums give dot4's bits for lengths on and off a chunk.
     #[test]
     fn lane_sums_give_the_bits_of_the_four_lane_dots() {
@@ -508,13 +517,7 @@ mod tests {
     /// dot's bits.
     #[test]
     fn the_scaled_gram_triangle_gives_the_bits_of_product_and_dot() {
-        let v = |s: f64| {
-            to_lanes(
-                &(0..19)
-                    .map(|k| (k as f64 * s).sin() * 1e2)
-                    .collect::<Vec<_>>(),
-            )
-        };
+        let v = wave;
         let x = [v(0.3), v(1.1), v(2.7), v(0.05)];
         let l = v(0.77);
         let mut y = vec![[0.0; 4]; 4 * l.len()];
@@ -538,13 +541,7 @@ mod tests {
     /// The one-pass dots and combination give dot's and axpy's bits.
     #[test]
     fn one_pass_dots_and_combination_give_the_bits_of_dot_and_axpy() {
-        let v = |s: f64| {
-            to_lanes(
-                &(0..19)
-                    .map(|k| (k as f64 * s).sin() * 1e2)
-                    .collect::<Vec<_>>(),
-            )
-        };
+        let v = wave;
         let x = [v(0.3), v(1.1), v(2.7), v(0.05)];
         let y = v(0.77);
         let d = dots_with(Portable, x.each_ref().map(|v| v.as_slice()), &y);
