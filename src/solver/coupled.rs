@@ -88,10 +88,9 @@ pub struct CoupledStepper<'a> {
     contacts: Vec<ContactRef>,
     /// Per contact: its lateral position y [m] (constant).
     contact_y: Vec<f64>,
-    /// Per tyre contact: B_v⁻¹ ℓ (empty for a force contact), and the same
-    /// in lanes.
-    lhs_inv_ell: Vec<Vec<f64>>,
-    lhs_inv_ell_lanes: Vec<Vec<Lane>>,
+    /// Per tyre contact: B_v⁻¹ ℓ in lanes (its vehicle's ndv entries, then
+    /// zero padding; empty for a force contact).
+    lhs_inv_ell: Vec<Vec<Lane>>,
     /// Two vehicles' dofs of lanes (the largest vehicle): its block's
     /// products with δₙ and δₙ₋₁.
     vehicle_scratch: Vec<Lane>,
@@ -201,17 +200,16 @@ impl<'a> CoupledStepper<'a> {
             });
             first_contact += nc;
         }
-        let lhs_inv_ell: Vec<Vec<f64>> = contacts
+        let lhs_inv_ell: Vec<Vec<Lane>> = contacts
             .iter()
             .map(|c| {
                 let mut out = vec![0.0; c.ell.len()];
                 if c.is_tyre {
                     mat_vec_add(&vehicles[c.vehicle].lhs_inv, &c.ell, &mut out, 1.0);
                 }
-                out
+                to_lanes(&out)
             })
             .collect();
-        let lhs_inv_ell_lanes = lhs_inv_ell.iter().map(|v| to_lanes(v)).collect();
         let most_lanes = vehicles
             .iter()
             .map(|v| lane_count(v.ndv))
@@ -229,7 +227,7 @@ impl<'a> CoupledStepper<'a> {
             for (b, &cb) in damped.iter().enumerate() {
                 let (pa, pb) = (&contacts[ca], &contacts[cb]);
                 if pa.vehicle == pb.vehicle {
-                    s_const[a * m + b] = dot(&pa.ell, &lhs_inv_ell[cb]);
+                    s_const[a * m + b] = dot(&pa.ell, lhs_inv_ell[cb].as_flattened());
                 }
             }
             s_const[a * m + a] += 1.0 / (contacts[ca].ct * inv_2dt);
@@ -248,7 +246,6 @@ impl<'a> CoupledStepper<'a> {
             contacts,
             contact_y,
             lhs_inv_ell,
-            lhs_inv_ell_lanes,
             vehicle_scratch: vec![[0.0; 4]; 2 * most_lanes],
             omega2,
             lhs_inv_modal: to_lanes(&lhs_inv_modal),
@@ -352,8 +349,7 @@ impl<'a> CoupledStepper<'a> {
         let r = self.r;
         let mut s = dot(self.shapes.psi(ci), &v[..r]);
         if c.is_tyre {
-            let o = 4 * self.rl + c.dof_offset;
-            s -= dot(&c.ell, &v[o..o + c.ndv]);
+            s -= c.spring_end(&v[4 * self.rl..]);
         }
         s
     }
@@ -466,7 +462,7 @@ impl<'a> CoupledStepper<'a> {
                 let (psi, dpsi) = (self.shapes.psi_lanes(ci), self.shapes.dpsi_lanes(ci));
                 let (w, w_prev, dw) = lanes::dot3(w, psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
-                let (u, u_prev) = (c.spring_end_of(z), c.spring_end_of(zp));
+                let (u, u_prev) = (c.spring_end(z), c.spring_end(zp));
                 t.w = w;
                 t.conv = conv;
                 t.u = u;
@@ -523,7 +519,7 @@ impl<'a> CoupledStepper<'a> {
                 if self.contacts[ci].is_tyre {
                     // − f B_v⁻¹ℓ, as + (−f) B_v⁻¹ℓ: the same bits.
                     let f = self.terms[ci].coef;
-                    lanes::axpy(w, -f, &self.lhs_inv_ell_lanes[ci], curr);
+                    lanes::axpy(w, -f, &self.lhs_inv_ell[ci], curr);
                 }
             }
             self.d_next[o..o + k].copy_from_slice(&curr.as_flattened()[..k]);
@@ -580,114 +576,77 @@ impl<'a> CoupledStepper<'a> {
 
     /// δ₊ = u − W (D⁻¹ + Gᵀ W)⁻¹ Gᵀ u with W = B⁻¹ G = (L∘ψ, −B_v⁻¹ℓ),
     /// D = diag(c_t/2Δt): the exact solve of the rank-m tyre-damping update.
+    /// S is formed on the contacts in the update (`woodbury`, all damped
+    /// ones unless some separated).
     #[inline(always)]
     fn woodbury_correction<W: Wide>(&mut self, w: W) {
-        let rl = self.rl;
-        // S is formed on the contacts in the update (`woodbury`, all damped
-        // ones unless some separated) with stride m; `s_const` has stride m_all.
-        let (m, m_all) = (self.woodbury.len(), self.damped.len());
-        match m {
-            2 => self.capacitance_fixed::<2, W>(w),
-            4 => self.capacitance_fixed::<4, W>(w),
-            _ => {
-                for (a, &pa) in self.woodbury.iter().enumerate() {
-                    let psi = self.shapes.psi_lanes(self.damped[pa]);
-                    let lpsi = &mut self.lpsi[a * rl..(a + 1) * rl];
-                    lanes::product(w, &self.lhs_inv_modal, psi, lpsi);
-                }
-                for (a, &pa) in self.woodbury.iter().enumerate() {
-                    let psi = self.shapes.psi_lanes(self.damped[pa]);
-                    for b in 0..=a {
-                        let pb = self.woodbury[b];
-                        self.s[a * m + b] = self.s_const[pa * m_all + pb]
-                            + lanes::dot(w, psi, &self.lpsi[b * rl..(b + 1) * rl]);
-                    }
-                }
-            }
+        // Two or four contacts in the update (one vehicle's damped tyres)
+        // take fixed-size passes; any other count the general ones, with
+        // the same operations in the same order.
+        match self.woodbury.len() {
+            2 => self.modal_update_fixed::<2, W>(w),
+            4 => self.modal_update_fixed::<4, W>(w),
+            _ => self.modal_update_general(w),
         }
-        match m {
-            2 => self.multipliers_fixed::<2, W>(w),
-            4 => self.multipliers_fixed::<4, W>(w),
-            _ => {
-                for (a, &pa) in self.woodbury.iter().enumerate() {
-                    let ca = self.damped[pa];
-                    let psi = self.shapes.psi_lanes(ca);
-                    let (yn, zn) = split_levels(&self.d_next, rl);
-                    self.lambda[a] = lanes::dot(w, psi, yn) - self.contacts[ca].spring_end_of(zn);
-                }
-            }
-        }
-        // S is symmetric positive definite (D⁻¹ > 0, B⁻¹ SPD); the in-place
-        // Cholesky reads its lower triangle only and cannot fail for physical
-        // input; a failure would only surface as a non-finite state, caught
-        // by the divergence check.
-        let solved = match m {
-            2 => solve_spd::<2>(&self.s, &mut self.lambda),
-            4 => solve_spd::<4>(&self.s, &mut self.lambda),
-            _ => {
-                let ok = factor_small(&mut self.s, &mut self.inv_diag, m);
-                if ok {
-                    solve_small(&self.s, &self.inv_diag, &mut self.lambda, m);
-                }
-                ok
-            }
-        };
-        if !solved {
-            self.lambda[..m].fill(f64::NAN);
-        }
-        let (yn, zn) = split_levels_mut(&mut self.d_next, rl);
-        // y − Σ λ_b w_b, each term as y + (−λ_b) w_b in b order: the same bits.
-        match m {
-            2 => lanes::subtract_combination::<W, 2>(w, &self.lambda, &self.lpsi, yn),
-            4 => lanes::subtract_combination::<W, 4>(w, &self.lambda, &self.lpsi, yn),
-            _ => {
-                for b in 0..m {
-                    let lpsi = &self.lpsi[b * rl..(b + 1) * rl];
-                    lanes::axpy(w, -self.lambda[b], lpsi, yn);
-                }
-            }
-        }
-        for b in 0..m {
-            let lb = self.lambda[b];
-            let cb = self.damped[self.woodbury[b]];
-            let o = self.contacts[cb].dof_offset;
-            for (d, w) in zn[o..].iter_mut().zip(&self.lhs_inv_ell[cb]) {
+        let (_, zn) = split_levels_mut(&mut self.d_next, self.rl);
+        for (&pb, &lb) in self.woodbury.iter().zip(&self.lambda) {
+            let c = &self.contacts[self.damped[pb]];
+            let o = c.dof_offset;
+            let binv_ell = self.lhs_inv_ell[self.damped[pb]].as_flattened();
+            for (d, w) in zn[o..o + c.ndv].iter_mut().zip(binv_ell) {
                 *d += lb * w;
             }
         }
     }
 
-    /// L∘ψ of exactly N contacts in the update and the lower triangle of S:
-    /// every ψ_aᵀ(L∘ψ_b) in the same pass over the modes
-    /// ([`lanes::scaled_gram_lower`], each sum as [`lanes::dot`]'s), plus its
-    /// constant part.
+    /// The modal part of the Woodbury update for any number m of contacts:
+    /// L∘ψ and S (stride m; `s_const` has stride m_all), λ = Gᵀu, the
+    /// Cholesky solve, y − Σ λ_b L∘ψ_b. A failed factorisation leaves NaN
+    /// multipliers (physical input cannot fail: S is SPD), caught as a
+    /// non-finite state by the divergence check.
     #[inline(always)]
-    fn capacitance_fixed<const N: usize, W: Wide>(&mut self, w: W) {
-        let (rl, m_all) = (self.rl, self.damped.len());
-        let Some(positions) = self.woodbury.get(..N) else {
-            return;
-        };
-        let mut psi: [&[Lane]; N] = [&[]; N];
-        for (p, &pa) in psi.iter_mut().zip(positions) {
-            *p = self.shapes.psi_lanes(self.damped[pa]);
+    fn modal_update_general<W: Wide>(&mut self, w: W) {
+        let rl = self.rl;
+        let (m, m_all) = (self.woodbury.len(), self.damped.len());
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let psi = self.shapes.psi_lanes(self.damped[pa]);
+            let lpsi = &mut self.lpsi[a * rl..(a + 1) * rl];
+            lanes::product(w, &self.lhs_inv_modal, psi, lpsi);
         }
-        let Some(lpsi) = self.lpsi.get_mut(..N * rl) else {
-            return;
-        };
-        let gram = lanes::scaled_gram_lower(w, psi, &self.lhs_inv_modal, lpsi);
-        for (a, &pa) in positions.iter().enumerate() {
-            for (b, &pb) in positions.iter().enumerate().take(a + 1) {
-                self.s[a * N + b] = self.s_const[pa * m_all + pb] + gram[a][b];
+        let (yn, zn) = split_levels(&self.d_next, rl);
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let ca = self.damped[pa];
+            let psi = self.shapes.psi_lanes(ca);
+            for b in 0..=a {
+                let pb = self.woodbury[b];
+                self.s[a * m + b] = self.s_const[pa * m_all + pb]
+                    + lanes::dot(w, psi, &self.lpsi[b * rl..(b + 1) * rl]);
             }
+            self.lambda[a] = lanes::dot(w, psi, yn) - self.contacts[ca].spring_end(zn);
+        }
+        if factor_small(&mut self.s, &mut self.inv_diag, m) {
+            solve_small(&self.s, &self.inv_diag, &mut self.lambda, m);
+        } else {
+            self.lambda[..m].fill(f64::NAN);
+        }
+        let (yn, _) = split_levels_mut(&mut self.d_next, rl);
+        // y − λ w, as y + (−λ) w: the same bits.
+        for b in 0..m {
+            lanes::axpy(w, -self.lambda[b], &self.lpsi[b * rl..(b + 1) * rl], yn);
         }
     }
 
-    /// λ_a = gₐᵀu (ψₐᵀ of the predicted modes less ℓₐᵀ of the predicted
-    /// vehicle dofs) for exactly N contacts in the update, the modal dots in
-    /// one pass.
+    /// [`Self::modal_update_general`] for exactly N contacts: L∘ψ with S's
+    /// lower triangle, and λ's modal dots, in one pass over the modes each
+    /// ([`lanes::scaled_gram_lower`], [`lanes::dots_with`]), the Cholesky on
+    /// N×N arrays ([`solve_spd`]) and the correction in one pass
+    /// ([`lanes::subtract_combination`]): each sum and product as the
+    /// general code's.
     #[inline(always)]
-    fn multipliers_fixed<const N: usize, W: Wide>(&mut self, w: W) {
-        let Some(positions) = self.woodbury.get(..N) else {
+    fn modal_update_fixed<const N: usize, W: Wide>(&mut self, w: W) {
+        let (rl, m_all) = (self.rl, self.damped.len());
+        let (Some(positions), Some(lpsi)) = (self.woodbury.get(..N), self.lpsi.get_mut(..N * rl))
+        else {
             return;
         };
         let (mut contact, mut psi) = ([0; N], [&[][..]; N]);
@@ -695,11 +654,22 @@ impl<'a> CoupledStepper<'a> {
             *c = self.damped[pa];
             *p = self.shapes.psi_lanes(*c);
         }
-        let (yn, zn) = split_levels(&self.d_next, self.rl);
+        let gram = lanes::scaled_gram_lower(w, psi, &self.lhs_inv_modal, lpsi);
+        for (a, &pa) in positions.iter().enumerate() {
+            for (b, &pb) in positions.iter().enumerate().take(a + 1) {
+                self.s[a * N + b] = self.s_const[pa * m_all + pb] + gram[a][b];
+            }
+        }
+        let (yn, zn) = split_levels(&self.d_next, rl);
         let modal = lanes::dots_with(w, psi, yn);
         for ((l, &c), d) in self.lambda.iter_mut().zip(&contact).zip(modal) {
-            *l = d - self.contacts[c].spring_end_of(zn);
+            *l = d - self.contacts[c].spring_end(zn);
         }
+        if !solve_spd::<N>(&self.s, &mut self.lambda) {
+            self.lambda[..N].fill(f64::NAN);
+        }
+        let (yn, _) = split_levels_mut(&mut self.d_next, rl);
+        lanes::subtract_combination::<W, N>(w, &self.lambda, &self.lpsi, yn);
     }
 
     /// Complete state at tₙ from δₙ₋₁, δₙ, δₙ₊₁.
@@ -743,7 +713,7 @@ impl<'a> CoupledStepper<'a> {
                 *deck = t.w;
                 snap.gap[ci] = (t.u - t.w - t.road).max(0.0);
                 let w_dot = lanes::dot(w, psi, &self.y_rate) + t.conv;
-                let u_dot = c.spring_end_of(&snap.z_dot);
+                let u_dot = c.spring_end(&snap.z_dot);
                 c.kt * (t.w + t.road - t.u) + c.ct * (w_dot + t.road_rate - u_dot)
             } else {
                 *deck = lanes::dot(w, self.shapes.psi_lanes(ci), y);

@@ -76,7 +76,7 @@ pub(crate) struct ContactRef {
     pub ell: Vec<f64>,
     /// ℓ's nonzero entries as (index in the vehicle part z of a state,
     /// value): a tyre's spring end is mostly one or two of its vehicle's
-    /// dofs ([`Self::spring_end_of`]).
+    /// dofs ([`Self::spring_end`]).
     pub spring_terms: Vec<(usize, f64)>,
     /// k_t [N/m], c_t [N s/m] (0 for a force contact).
     pub kt: f64,
@@ -88,25 +88,16 @@ pub(crate) struct ContactRef {
 }
 
 impl ContactRef {
-    /// ℓᵀz from ℓ's nonzero entries, summed in index order from −0 as the
-    /// dense sum over ℓ runs (the skipped terms are zeros): the same value,
-    /// a few products instead of ndv.
+    /// ℓᵀ z: the tyre's spring end (or its rate, for a velocity vector) from
+    /// the vehicle part `z` of a state (all vehicles, flat order). Summed
+    /// over ℓ's nonzero entries in index order from −0, as the dense sum
+    /// runs (the skipped terms are zeros): the same value, a few products
+    /// instead of ndv.
     #[inline(always)]
-    pub fn spring_end_of(&self, z: &[f64]) -> f64 {
+    pub fn spring_end(&self, z: &[f64]) -> f64 {
         self.spring_terms
             .iter()
             .fold(-0.0, |s, &(k, l)| s + l * z[k])
-    }
-
-    /// ℓᵀ z: the tyre's spring end (or its rate, for a velocity vector) from
-    /// the vehicle part `z` of a state (all vehicles, flat order).
-    pub fn spring_end(&self, z: &[f64]) -> f64 {
-        let o = self.dof_offset;
-        self.ell
-            .iter()
-            .zip(&z[o..o + self.ndv])
-            .map(|(l, z)| l * z)
-            .sum()
     }
 }
 

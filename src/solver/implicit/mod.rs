@@ -474,8 +474,7 @@ impl<'a> ImplicitStepper<'a> {
     ) {
         for (ci, c) in contacts.iter().enumerate() {
             out[ci] = if c.is_tyre {
-                let o = c.dof_offset;
-                deck_w[ci] + road[ci] - dot(&c.ell, &z[o..o + c.ndv])
+                deck_w[ci] + road[ci] - c.spring_end(z)
             } else {
                 0.0
             };
@@ -522,7 +521,7 @@ impl<'a> ImplicitStepper<'a> {
             force[ci] = if !self.contact.is_active(ci) {
                 0.0
             } else if c.is_tyre {
-                let (u, u_dot) = (c.spring_end_of(&d[rp..]), c.spring_end_of(&v[rp..]));
+                let (u, u_dot) = (c.spring_end(&d[rp..]), c.spring_end(&v[rp..]));
                 let conv = self.vehicles[c.vehicle].velocity * slope;
                 c.kt * (w - u + self.road[ci]) + c.ct * (w_dot - u_dot + conv + self.road_rate[ci])
             } else {
@@ -824,8 +823,8 @@ impl<'a> ImplicitStepper<'a> {
         }
         // The update holds the active tyres (`woodbury`, all of them unless
         // some separated), compact index a at tyre position pa; `p`,
-        // `binv_ell` and `ell_binv_ell` (stride m_all) are per tyre.
-        let (m, m_all) = (self.woodbury.len(), self.tyres.len());
+        // `binv_ell` and `ell_binv_ell` (stride: all tyres) are per tyre.
+        let m = self.woodbury.len();
         if m == 0 {
             return;
         }
@@ -846,53 +845,13 @@ impl<'a> ImplicitStepper<'a> {
             let hat = &mut self.psi_hat[a * rl..(a + 1) * rl];
             lanes::add_scaled(w, psi_a, sigma, dpsi_a, hat);
         }
+        // Two or four tyres in the update (one vehicle) take fixed-size
+        // passes; any other count the general ones, with the same operations
+        // in the same order.
         match m {
-            2 => self.capacitance_fixed::<2, W>(w),
-            4 => self.capacitance_fixed::<4, W>(w),
-            _ => {
-                for (a, &pa) in self.woodbury.iter().enumerate() {
-                    let ca = self.tyres[pa];
-                    let p = self.p[pa];
-                    let hat = &self.psi_hat[a * rl..(a + 1) * rl];
-                    for (b, &pb) in self.woodbury.iter().enumerate() {
-                        let wr = &self.wr[b * rl..(b + 1) * rl];
-                        let v = p * (lanes::dot(w, hat, wr) + self.ell_binv_ell[pa * m_all + pb]);
-                        self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
-                    }
-                    let c = &self.contacts[ca];
-                    let lu = c.spring_end_of(&self.rhs[rp..]);
-                    self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
-                }
-            }
-        }
-        // S = I + UᵀB⁻¹G is nonsingular whenever A is (det A = det B · det S);
-        // a zero pivot can only come from non-physical input and surfaces as a
-        // non-finite state, caught by the divergence check.
-        let solved = match m {
-            2 => lu_solve_fixed::<2>(&self.s, &mut self.lambda),
-            4 => lu_solve_fixed::<4>(&self.s, &mut self.lambda),
-            _ => {
-                let ok = lu_in_place(&mut self.s, &mut self.pivots, m);
-                if ok {
-                    lu_solve(&self.s, &self.pivots, &mut self.lambda, m);
-                }
-                ok
-            }
-        };
-        if !solved {
-            self.lambda[..m].fill(f64::NAN);
-        }
-        // x − Σ λ_b w_b, each term as x + (−λ_b) w_b in b order: the same bits.
-        let x = modal_mut(&mut self.rhs, rl);
-        match m {
-            2 => lanes::subtract_combination::<W, 2>(w, &self.lambda, &self.wr, x),
-            4 => lanes::subtract_combination::<W, 4>(w, &self.lambda, &self.wr, x),
-            _ => {
-                for b in 0..m {
-                    let wr = &self.wr[b * rl..(b + 1) * rl];
-                    lanes::axpy(w, -self.lambda[b], wr, x);
-                }
-            }
+            2 => self.modal_update_fixed::<2, W>(w),
+            4 => self.modal_update_fixed::<4, W>(w),
+            _ => self.modal_update_general(w),
         }
         for (b, &pb) in self.woodbury.iter().enumerate() {
             let cb = self.tyres[pb];
@@ -904,12 +863,48 @@ impl<'a> ImplicitStepper<'a> {
         }
     }
 
-    /// S and the right-hand side λ for exactly N tyres in the update: the
-    /// N² dots ψ̂ₐᵀ(B_r⁻¹ψ_b) and the N dots ψ̂ₐᵀx in one pass over the modes
-    /// each ([`lanes::gram_full`], [`lanes::dots_with`]: [`lanes::dot`]'s
-    /// sums).
+    /// The modal part of the Woodbury solve for any number m of tyres in the
+    /// update: S (stride m), λ = p (ψ̂ᵀx − ℓᵀx), the LU solve and
+    /// x − Σ λ_b B_r⁻¹ψ_b. S = I + UᵀB⁻¹G is nonsingular whenever A is
+    /// (det A = det B · det S); a zero pivot can only come from
+    /// non-physical input and leaves NaN multipliers, caught as a
+    /// non-finite state by the divergence check.
     #[inline(always)]
-    fn capacitance_fixed<const N: usize, W: Wide>(&mut self, w: W) {
+    fn modal_update_general<W: Wide>(&mut self, w: W) {
+        let (rl, rp) = (self.rl, 4 * self.rl);
+        let (m, m_all) = (self.woodbury.len(), self.tyres.len());
+        for (a, &pa) in self.woodbury.iter().enumerate() {
+            let ca = self.tyres[pa];
+            let p = self.p[pa];
+            let hat = &self.psi_hat[a * rl..(a + 1) * rl];
+            for (b, &pb) in self.woodbury.iter().enumerate() {
+                let wr = &self.wr[b * rl..(b + 1) * rl];
+                let v = p * (lanes::dot(w, hat, wr) + self.ell_binv_ell[pa * m_all + pb]);
+                self.s[a * m + b] = v + if a == b { 1.0 } else { 0.0 };
+            }
+            let lu = self.contacts[ca].spring_end(&self.rhs[rp..]);
+            self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
+        }
+        if lu_in_place(&mut self.s, &mut self.pivots, m) {
+            lu_solve(&self.s, &self.pivots, &mut self.lambda, m);
+        } else {
+            self.lambda[..m].fill(f64::NAN);
+        }
+        // x − λ w, as x + (−λ) w: the same bits.
+        let x = modal_mut(&mut self.rhs, rl);
+        for b in 0..m {
+            lanes::axpy(w, -self.lambda[b], &self.wr[b * rl..(b + 1) * rl], x);
+        }
+    }
+
+    /// [`Self::modal_update_general`] for exactly N tyres: the N² dots
+    /// ψ̂ₐᵀ(B_r⁻¹ψ_b) and the N dots ψ̂ₐᵀx in one pass over the modes each
+    /// ([`lanes::gram_full`], [`lanes::dots_with`]), the LU on N×N arrays
+    /// ([`lu_solve_fixed`]) and the correction in one pass
+    /// ([`lanes::subtract_combination`]): each sum and product as the
+    /// general code's.
+    #[inline(always)]
+    fn modal_update_fixed<const N: usize, W: Wide>(&mut self, w: W) {
         let (rl, rp, m_all) = (self.rl, 4 * self.rl, self.tyres.len());
         let Some(positions) = self.woodbury.get(..N) else {
             return;
@@ -927,10 +922,14 @@ impl<'a> ImplicitStepper<'a> {
                 let v = p * (gram[a][b] + self.ell_binv_ell[pa * m_all + pb]);
                 self.s[a * N + b] = v + if a == b { 1.0 } else { 0.0 };
             }
-            let c = &self.contacts[self.tyres[pa]];
-            let lu = c.spring_end_of(&self.rhs[rp..]);
+            let lu = self.contacts[self.tyres[pa]].spring_end(&self.rhs[rp..]);
             self.lambda[a] = p * (modal_dots[a] - lu);
         }
+        if !lu_solve_fixed::<N>(&self.s, &mut self.lambda) {
+            self.lambda[..N].fill(f64::NAN);
+        }
+        let x = modal_mut(&mut self.rhs, rl);
+        lanes::subtract_combination::<W, N>(w, &self.lambda, &self.wr, x);
     }
 
     /// Complete state at the current step.
