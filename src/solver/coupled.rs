@@ -35,7 +35,7 @@
 
 use crate::solver::contact::ContactState;
 use crate::solver::contact_shape::ContactShapes;
-use crate::solver::dense::{dot, mat_vec_add, row_major};
+use crate::solver::dense::{dot, fixed_square, mat_vec_add, row_major, Square, Strided};
 use crate::solver::lanes::{self, columns_in_lanes, lane_count, to_lanes, Lane, Portable, Wide};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
@@ -624,8 +624,12 @@ impl<'a> CoupledStepper<'a> {
             }
             self.lambda[a] = lanes::dot(w, psi, yn) - self.contacts[ca].spring_end(zn);
         }
-        if factor_small(&mut self.s, &mut self.inv_diag, m) {
-            solve_small(&self.s, &self.inv_diag, &mut self.lambda, m);
+        let mut s = Strided {
+            entries: &mut self.s[..m * m],
+            size: m,
+        };
+        if factor_small(&mut s, &mut self.inv_diag) {
+            solve_small(&s, &self.inv_diag, &mut self.lambda);
         } else {
             self.lambda[..m].fill(f64::NAN);
         }
@@ -765,16 +769,17 @@ fn central_differences(
     }
 }
 
-/// Cholesky S = L Lᵀ of the lower triangle of a row-major m×m `s`, in place,
-/// keeping 1/L_jj in `inv_diag`: one square root and one division per pivot,
-/// none in the solve (the divisions of a chained solve were a tenth of a
-/// damped step). False if S is not positive definite.
+/// Cholesky S = L Lᵀ of the lower triangle of `s`, in place, keeping 1/L_jj
+/// in `inv_diag`: one square root and one division per pivot, none in the
+/// solve (the divisions of a chained solve were a tenth of a damped step).
+/// False if S is not positive definite.
 #[inline(always)]
-fn factor_small(s: &mut [f64], inv_diag: &mut [f64], m: usize) -> bool {
+fn factor_small<S: Square>(s: &mut S, inv_diag: &mut [f64]) -> bool {
+    let m = s.size();
     for j in 0..m {
-        let mut d = s[j * m + j];
+        let mut d = s.at(j, j);
         for k in 0..j {
-            d -= s[j * m + k] * s[j * m + k];
+            d -= s.at(j, k) * s.at(j, k);
         }
         if !(d > 0.0 && d.is_finite()) {
             return false;
@@ -782,83 +787,51 @@ fn factor_small(s: &mut [f64], inv_diag: &mut [f64], m: usize) -> bool {
         let inv = 1.0 / d.sqrt();
         inv_diag[j] = inv;
         for i in j + 1..m {
-            let mut v = s[i * m + j];
+            let mut v = s.at(i, j);
             for k in 0..j {
-                v -= s[i * m + k] * s[j * m + k];
+                v -= s.at(i, k) * s.at(j, k);
             }
-            s[i * m + j] = v * inv;
+            s.put(i, j, v * inv);
         }
-    }
-    true
-}
-
-/// λ ← S⁻¹ λ for S of exactly N×N (row-major, lower triangle read): the
-/// operations of [`factor_small`] and [`solve_small`] in their order, on
-/// arrays of a size the compiler knows, so the loops unroll into registers
-/// (one vehicle's two or four damped tyres). False if S is not positive
-/// definite.
-#[inline(always)]
-fn solve_spd<const N: usize>(s: &[f64], lambda: &mut [f64]) -> bool {
-    let (Some(s), Some(b)) = (s.get(..N * N), lambda.get_mut(..N)) else {
-        return false;
-    };
-    let mut l = [[0.0; N]; N];
-    for (i, row) in l.iter_mut().enumerate() {
-        row.copy_from_slice(&s[i * N..(i + 1) * N]);
-    }
-    let mut inv_diag = [0.0; N];
-    for j in 0..N {
-        let mut d = l[j][j];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let inv = 1.0 / d.sqrt();
-        inv_diag[j] = inv;
-        for i in j + 1..N {
-            let mut v = l[i][j];
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v * inv;
-        }
-    }
-    for i in 0..N {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[i][k] * b[k];
-        }
-        b[i] = v * inv_diag[i];
-    }
-    for i in (0..N).rev() {
-        let mut v = b[i];
-        for k in i + 1..N {
-            v -= l[k][i] * b[k];
-        }
-        b[i] = v * inv_diag[i];
     }
     true
 }
 
 /// b ← (L Lᵀ)⁻¹ b with the factor of [`factor_small`].
 #[inline(always)]
-fn solve_small(l: &[f64], inv_diag: &[f64], b: &mut [f64], m: usize) {
+fn solve_small<S: Square>(l: &S, inv_diag: &[f64], b: &mut [f64]) {
+    let m = l.size();
     for i in 0..m {
         let mut v = b[i];
         for k in 0..i {
-            v -= l[i * m + k] * b[k];
+            v -= l.at(i, k) * b[k];
         }
         b[i] = v * inv_diag[i];
     }
     for i in (0..m).rev() {
         let mut v = b[i];
         for k in i + 1..m {
-            v -= l[k * m + i] * b[k];
+            v -= l.at(k, i) * b[k];
         }
         b[i] = v * inv_diag[i];
     }
+}
+
+/// λ ← S⁻¹ λ for S of exactly N×N (row-major, lower triangle read):
+/// [`factor_small`] and [`solve_small`] on an N×N array, whose known size
+/// lets the loops unroll into registers (one vehicle's two or four damped
+/// tyres). False if S is not positive definite.
+#[inline(always)]
+fn solve_spd<const N: usize>(s: &[f64], lambda: &mut [f64]) -> bool {
+    let (Some(mut l), Some(b)) = (fixed_square::<N>(s), lambda.get_mut(..N)) else {
+        return false;
+    };
+    let mut inv_diag = [0.0; N];
+    if !factor_small(&mut l, &mut inv_diag) {
+        return false;
+    }
+    solve_small(&l, &inv_diag, b);
+    true
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
@@ -894,6 +867,7 @@ mod tests {
 #[cfg(test)]
 mod small_solve_tests {
     use super::{factor_small, solve_small, solve_spd};
+    use crate::solver::dense::Strided;
 
     /// An SPD N×N matrix (row-major, upper triangle garbage as the stepper
     /// leaves it) and a right-hand side.
@@ -920,8 +894,12 @@ mod small_solve_tests {
             for n in [2, 4] {
                 let (s, b) = system(n, seed);
                 let (mut l, mut inv, mut general) = (s.clone(), vec![0.0; n], b.clone());
-                assert!(factor_small(&mut l, &mut inv, n));
-                solve_small(&l, &inv, &mut general, n);
+                let mut l = Strided {
+                    entries: &mut l,
+                    size: n,
+                };
+                assert!(factor_small(&mut l, &mut inv));
+                solve_small(&l, &inv, &mut general);
                 let mut fixed = b.clone();
                 let ok = if n == 2 {
                     solve_spd::<2>(&s, &mut fixed)

@@ -66,6 +66,73 @@ pub(crate) fn mat_vec_add(a: &[f64], x: &[f64], y: &mut [f64], scale: f64) {
     }
 }
 
+/// Square row-major storage for the steppers' small solves: a slice with a
+/// run-time size ([`Strided`]), or an N×N array whose size the compiler
+/// knows, so one algorithm unrolls into registers for the latter.
+pub(crate) trait Square {
+    fn size(&self) -> usize;
+    fn at(&self, i: usize, j: usize) -> f64;
+    fn put(&mut self, i: usize, j: usize, v: f64);
+    fn swap_rows(&mut self, a: usize, b: usize);
+}
+
+/// The first size² entries of a slice as a row-major size×size matrix.
+pub(crate) struct Strided<'a> {
+    pub entries: &'a mut [f64],
+    pub size: usize,
+}
+
+impl Square for Strided<'_> {
+    #[inline(always)]
+    fn size(&self) -> usize {
+        self.size
+    }
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.entries[i * self.size + j]
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, j: usize, v: f64) {
+        self.entries[i * self.size + j] = v;
+    }
+    #[inline(always)]
+    fn swap_rows(&mut self, a: usize, b: usize) {
+        for j in 0..self.size {
+            self.entries.swap(a * self.size + j, b * self.size + j);
+        }
+    }
+}
+
+impl<const N: usize> Square for [[f64; N]; N] {
+    #[inline(always)]
+    fn size(&self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self[i][j]
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, j: usize, v: f64) {
+        self[i][j] = v;
+    }
+    #[inline(always)]
+    fn swap_rows(&mut self, a: usize, b: usize) {
+        self.swap(a, b);
+    }
+}
+
+/// The first N² entries of row-major `s` as an N×N array.
+#[inline(always)]
+pub(crate) fn fixed_square<const N: usize>(s: &[f64]) -> Option<[[f64; N]; N]> {
+    let s = s.get(..N * N)?;
+    let mut out = [[0.0; N]; N];
+    for (i, row) in out.iter_mut().enumerate() {
+        row.copy_from_slice(&s[i * N..(i + 1) * N]);
+    }
+    Some(out)
+}
+
 /// A nalgebra matrix copied into row-major storage.
 pub(crate) fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     let mut out = Vec::with_capacity(m.len());

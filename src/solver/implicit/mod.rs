@@ -79,7 +79,7 @@ pub mod time_step;
 
 use crate::solver::contact::{active_set_solve_limit, ContactState};
 use crate::solver::contact_shape::ContactShapes;
-use crate::solver::dense::{dot, mat_vec_add, row_major};
+use crate::solver::dense::{dot, fixed_square, mat_vec_add, row_major, Square, Strided};
 use crate::solver::lanes::{self, columns_in_lanes, lane_count, to_lanes, Lane, Portable, Wide};
 use crate::solver::problem::{ContactRef, Problem, Snapshot};
 use crate::solver::SolverError;
@@ -885,8 +885,12 @@ impl<'a> ImplicitStepper<'a> {
             let lu = self.contacts[ca].spring_end(&self.rhs[rp..]);
             self.lambda[a] = p * (lanes::dot(w, hat, modal(&self.rhs, rl)) - lu);
         }
-        if lu_in_place(&mut self.s, &mut self.pivots, m) {
-            lu_solve(&self.s, &self.pivots, &mut self.lambda, m);
+        let mut s = Strided {
+            entries: &mut self.s[..m * m],
+            size: m,
+        };
+        if lu_in_place(&mut s, &mut self.pivots) {
+            lu_solve(&s, &self.pivots, &mut self.lambda);
         } else {
             self.lambda[..m].fill(f64::NAN);
         }
@@ -976,15 +980,16 @@ fn modal_mut(x: &mut [f64], rl: usize) -> &mut [Lane] {
     x[..4 * rl].as_chunks_mut::<4>().0
 }
 
-/// LU with partial pivoting in place (row-major m×m, unit lower L below the
-/// diagonal, U on and above it); false on a zero or non-finite pivot.
+/// LU with partial pivoting in place (unit lower L below the diagonal, U on
+/// and above it); false on a zero or non-finite pivot.
 #[inline(always)]
-fn lu_in_place(s: &mut [f64], pivots: &mut [usize], m: usize) -> bool {
+fn lu_in_place<S: Square>(s: &mut S, pivots: &mut [usize]) -> bool {
+    let m = s.size();
     for k in 0..m {
         let mut p = k;
-        let mut best = s[k * m + k].abs();
+        let mut best = s.at(k, k).abs();
         for i in k + 1..m {
-            let v = s[i * m + k].abs();
+            let v = s.at(i, k).abs();
             if v > best {
                 best = v;
                 p = i;
@@ -995,102 +1000,57 @@ fn lu_in_place(s: &mut [f64], pivots: &mut [usize], m: usize) -> bool {
         }
         pivots[k] = p;
         if p != k {
-            for j in 0..m {
-                s.swap(k * m + j, p * m + j);
-            }
+            s.swap_rows(k, p);
         }
-        let inv = 1.0 / s[k * m + k];
+        let inv = 1.0 / s.at(k, k);
         for i in k + 1..m {
-            let l = s[i * m + k] * inv;
-            s[i * m + k] = l;
+            let l = s.at(i, k) * inv;
+            s.put(i, k, l);
             for j in k + 1..m {
-                s[i * m + j] -= l * s[k * m + j];
+                s.put(i, j, s.at(i, j) - l * s.at(k, j));
             }
         }
-    }
-    true
-}
-
-/// b ← S⁻¹ b for S of exactly N×N (row-major): [`lu_in_place`] and
-/// [`lu_solve`]'s operations in their order on arrays of a size the
-/// compiler knows (one vehicle's two or four tyres). False on a zero or
-/// non-finite pivot.
-#[inline(always)]
-fn lu_solve_fixed<const N: usize>(s: &[f64], b: &mut [f64]) -> bool {
-    let (Some(s), Some(b)) = (s.get(..N * N), b.get_mut(..N)) else {
-        return false;
-    };
-    let mut a = [[0.0; N]; N];
-    for (i, row) in a.iter_mut().enumerate() {
-        row.copy_from_slice(&s[i * N..(i + 1) * N]);
-    }
-    let mut pivots = [0; N];
-    for k in 0..N {
-        let mut p = k;
-        let mut best = a[k][k].abs();
-        for i in k + 1..N {
-            let v = a[i][k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if !(best > 0.0 && best.is_finite()) {
-            return false;
-        }
-        pivots[k] = p;
-        if p != k {
-            a.swap(k, p);
-        }
-        let inv = 1.0 / a[k][k];
-        for i in k + 1..N {
-            let l = a[i][k] * inv;
-            a[i][k] = l;
-            for j in k + 1..N {
-                a[i][j] -= l * a[k][j];
-            }
-        }
-    }
-    for k in 0..N {
-        b.swap(k, pivots[k]);
-    }
-    for i in 0..N {
-        let mut v = b[i];
-        for j in 0..i {
-            v -= a[i][j] * b[j];
-        }
-        b[i] = v;
-    }
-    for i in (0..N).rev() {
-        let mut v = b[i];
-        for j in i + 1..N {
-            v -= a[i][j] * b[j];
-        }
-        b[i] = v / a[i][i];
     }
     true
 }
 
 /// Solves (LU) x = b in place after [`lu_in_place`].
 #[inline(always)]
-fn lu_solve(s: &[f64], pivots: &[usize], b: &mut [f64], m: usize) {
+fn lu_solve<S: Square>(s: &S, pivots: &[usize], b: &mut [f64]) {
+    let m = s.size();
     for k in 0..m {
         b.swap(k, pivots[k]);
     }
     for i in 0..m {
         let mut v = b[i];
         for j in 0..i {
-            v -= s[i * m + j] * b[j];
+            v -= s.at(i, j) * b[j];
         }
         b[i] = v;
     }
     for i in (0..m).rev() {
         let mut v = b[i];
         for j in i + 1..m {
-            v -= s[i * m + j] * b[j];
+            v -= s.at(i, j) * b[j];
         }
-        b[i] = v / s[i * m + i];
+        b[i] = v / s.at(i, i);
     }
+}
+
+/// b ← S⁻¹ b for S of exactly N×N (row-major): [`lu_in_place`] and
+/// [`lu_solve`] on an N×N array, whose known size lets the loops unroll
+/// (one vehicle's two or four tyres). False on a zero or non-finite pivot.
+#[inline(always)]
+fn lu_solve_fixed<const N: usize>(s: &[f64], b: &mut [f64]) -> bool {
+    let (Some(mut a), Some(b)) = (fixed_square::<N>(s), b.get_mut(..N)) else {
+        return false;
+    };
+    let mut pivots = [0; N];
+    if !lu_in_place(&mut a, &mut pivots) {
+        return false;
+    }
+    lu_solve(&a, &pivots, b);
+    true
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
@@ -1128,6 +1088,7 @@ mod tests {
 #[cfg(test)]
 mod small_solve_tests {
     use super::{lu_in_place, lu_solve, lu_solve_fixed};
+    use crate::solver::dense::Strided;
 
     /// The fixed-size LU gives the general one's bits, pivoting included,
     /// and refuses a singular matrix.
@@ -1144,8 +1105,12 @@ mod small_solve_tests {
                     .collect();
                 let b: Vec<f64> = (0..n).map(|k| (k as f64 - seed).cos() * 1e3).collect();
                 let (mut lu, mut pivots, mut general) = (s.clone(), vec![0; n], b.clone());
-                assert!(lu_in_place(&mut lu, &mut pivots, n));
-                lu_solve(&lu, &pivots, &mut general, n);
+                let mut lu = Strided {
+                    entries: &mut lu,
+                    size: n,
+                };
+                assert!(lu_in_place(&mut lu, &mut pivots));
+                lu_solve(&lu, &pivots, &mut general);
                 let mut fixed = b.clone();
                 let ok = if n == 2 {
                     lu_solve_fixed::<2>(&s, &mut fixed)
