@@ -14,7 +14,7 @@ mod sweep;
 use clap::builder::PossibleValue;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
-use vbi::config::schema::Method;
+use vbi::config::schema::{ChunkCompression, Method};
 use vbi::replay::Alignment;
 
 /// Vehicle–bridge interaction: coupled modal/physical simulation recorded to MCAP.
@@ -118,6 +118,28 @@ const METHOD_ARGS: [MethodArg; Method::ALL.len()] = {
 impl ValueEnum for MethodArg {
     fn value_variants<'a>() -> &'a [Self] {
         &METHOD_ARGS
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.0.name()))
+    }
+}
+
+/// `--compression` of `vbi run`: every [`ChunkCompression`] by its config
+/// name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct CompressionArg(ChunkCompression);
+
+/// [`ChunkCompression::ALL`] as command-line values.
+const COMPRESSION_ARGS: [CompressionArg; ChunkCompression::ALL.len()] = [
+    CompressionArg(ChunkCompression::ALL[0]),
+    CompressionArg(ChunkCompression::ALL[1]),
+    CompressionArg(ChunkCompression::ALL[2]),
+];
+
+impl ValueEnum for CompressionArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &COMPRESSION_ARGS
     }
 
     fn to_possible_value(&self) -> Option<PossibleValue> {

@@ -1,12 +1,12 @@
 //! `vbi run CONFIG [-o OUT.mcap] [--set KEY=VALUE]... [--method METHOD] [--record-every N]
-//! [--scene-rate HZ] [--rerun save:PATH.rrd|spawn|connect[=URL]] [-q]`.
+//! [--compression zstd|lz4|none] [--scene-rate HZ] [--rerun save:PATH.rrd|spawn|connect[=URL]] [-q]`.
 //!
 //! Arguments are validated into a [`RunPlan`] first (every field of
 //! [`RunArgs`] is destructured, so a flag that is parsed and then dropped
 //! is a compile warning, an error under clippy's `-D warnings`), then the
 //! plan is run.
 
-use super::MethodArg;
+use super::{CompressionArg, MethodArg};
 use anyhow::Context;
 use clap::Args;
 use std::io::IsTerminal;
@@ -33,6 +33,11 @@ pub struct RunArgs {
     /// Record one step in N (same as --set solver.record_every=N); summary figures use every step.
     #[arg(long, value_name = "N")]
     record_every: Option<u64>,
+    /// How the recording's chunks are compressed (same as --set
+    /// solver.compression=...): zstd gives the smallest file, lz4 and none
+    /// a faster writer.
+    #[arg(long, value_name = "CODEC")]
+    compression: Option<CompressionArg>,
     /// Frames per second of simulated time of the 3-D scene (/scene, /tf);
     /// 0 records no scene [default: 30, raised to give at least 100 frames
     /// over the run, at most one per step].
@@ -56,7 +61,8 @@ pub struct RunArgs {
 #[derive(Debug)]
 struct RunPlan {
     config: PathBuf,
-    /// `--set` overrides, then those of `--method` and `--record-every`.
+    /// `--set` overrides, then those of `--method`, `--record-every` and
+    /// `--compression`.
     overrides: Vec<String>,
     output: PathBuf,
     /// Create `recordings/` for the default output.
@@ -88,6 +94,7 @@ impl RunPlan {
             set,
             method,
             record_every,
+            compression,
             scene_rate,
             rerun,
             json,
@@ -106,6 +113,9 @@ impl RunPlan {
         }
         if let Some(n) = record_every {
             overrides.push(format!("solver.record_every={n}"));
+        }
+        if let Some(c) = compression {
+            overrides.push(format!("solver.compression=\"{}\"", c.0.name()));
         }
         let (output, create_output_dir) = match output {
             Some(p) => (p, false),

@@ -6,7 +6,7 @@
 //! shares).
 
 use super::load::{ConfigError, LoadedConfig};
-use super::schema::Method;
+use super::schema::{ChunkCompression, Method};
 use crate::solver::probe::MidspanProbe;
 use crate::solver::problem::Problem;
 use crate::solver::stability::StabilityLimit;
@@ -85,6 +85,8 @@ pub struct Scenario {
     pub steps: u64,
     /// Record one step in N.
     pub record_every: u64,
+    /// How the MCAP recording's chunks are compressed (`solver.compression`).
+    pub compression: ChunkCompression,
     /// Free-vibration tail [s].
     pub tail: f64,
     /// Contact-force iteration of the uncoupled methods (`solver.tol`, `solver.max_iterations`).

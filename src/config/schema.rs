@@ -183,6 +183,38 @@ impl Method {
     }
 }
 
+/// How a recording's chunks are compressed (`solver.compression`). Every
+/// MCAP reader (the official ones, Foxglove) opens all three; they trade
+/// file size against the writer's time. Measured on Example 1 at
+/// dt = 2e-6 (`cargo bench --bench record_throughput`, README "Recording
+/// speed"): zstd gives the smallest file, lz4 about 9 % more and a faster
+/// writer, none about 40 % more.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChunkCompression {
+    /// zstd, level 1 (the default).
+    #[default]
+    Zstd,
+    /// LZ4 frames.
+    Lz4,
+    /// Chunks stored uncompressed.
+    None,
+}
+
+impl ChunkCompression {
+    /// The name used in configs (and, but for `none`, in the chunk records).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Zstd => "zstd",
+            Self::Lz4 => "lz4",
+            Self::None => "none",
+        }
+    }
+
+    /// Every choice, as `--compression` lists them.
+    pub const ALL: [ChunkCompression; 3] = [Self::Zstd, Self::Lz4, Self::None];
+}
+
 /// Time-stepping settings.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -199,6 +231,9 @@ pub struct SolverConfig {
     /// Record one step in N.
     #[serde(default = "default_record_every")]
     pub record_every: u64,
+    /// How the recording's chunks are compressed.
+    #[serde(default)]
+    pub compression: ChunkCompression,
     // --- uncoupled methods ---
     /// Uncoupled methods: relative agreement of the contact forces that ends a
     /// step's iteration, ‖ΔF‖ ≤ tol ‖F‖ [-], in (0, 0.1].
@@ -226,6 +261,7 @@ impl Default for SolverConfig {
             dt: default_dt(),
             tail: 0.0,
             record_every: default_record_every(),
+            compression: ChunkCompression::default(),
             tol: default_tol(),
             max_iterations: default_max_iterations(),
             rho_inf: default_rho_inf(),

@@ -89,6 +89,7 @@ pub fn scenario_with_stability(
         stability,
         steps,
         record_every: s.record_every,
+        compression: s.compression,
         tail,
         iteration,
         rho_inf: s.rho_inf,

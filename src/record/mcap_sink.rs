@@ -42,6 +42,7 @@ use super::output::{OutputError, OutputFile};
 use super::proto::DescriptorIndex;
 use super::topics::{Topic, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use super::RecordError;
+use crate::config::schema::ChunkCompression;
 
 /// A channel registered on one [`McapSink`] (returned by
 /// [`McapSink::add_channel`]); pass it to [`McapSink::write`].
@@ -108,6 +109,12 @@ struct SinkFile {
     /// Bytes written since write-back was last started (regular file).
     unsynced: u64,
 }
+
+/// Capacity of the buffer in front of the file. The mcap writer hands it
+/// every record field by field (uncompressed chunks too); 8 kB writes cost
+/// this VM 0.23 s per 60 MB against 0.13 s for 64 kB and larger ones (`dd
+/// conv=fsync`).
+const WRITE_BUFFER_BYTES: usize = 1 << 20;
 
 /// Bytes written to a regular file between two starts of write-back.
 const WRITEBACK_BYTES: u64 = 4 << 20;
@@ -308,6 +315,19 @@ impl McapSink {
     /// cannot be created (missing directory, no permission, …);
     /// [`RecordError::Write`] if the MCAP header cannot be written.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
+        Self::create_compressed(path, ChunkCompression::Zstd)
+    }
+
+    /// [`create`](Self::create) with the chunks compressed by `compression`
+    /// instead of zstd. The messages, their order and every record but the
+    /// chunks' compressed bytes are the same whatever the choice.
+    ///
+    /// # Errors
+    /// As [`create`](Self::create).
+    pub fn create_compressed(
+        path: &Path,
+        compression: ChunkCompression,
+    ) -> Result<Self, RecordError> {
         let create_error = |source| RecordError::Create {
             path: path.to_path_buf(),
             source,
@@ -329,11 +349,15 @@ impl McapSink {
         let descriptors =
             DescriptorIndex::vbi().map_err(|source| RecordError::Descriptor { source })?;
         let options = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            // Level 1: solver time series are dense doubles that compress
-            // little better at higher levels, while level 3's compressor was
-            // a fifth of a recorded step's time. (lz4 was measured too: no
-            // faster here, 0.737 s, and a 9 % larger file.)
+            .compression(match compression {
+                ChunkCompression::Zstd => Some(Compression::Zstd),
+                ChunkCompression::Lz4 => Some(Compression::Lz4),
+                ChunkCompression::None => None,
+            })
+            // Level 1 (zstd's fastest here; lz4's default fast mode): solver
+            // time series are dense doubles that compress little better at
+            // higher levels, while zstd's level 3 was a fifth of a recorded
+            // step's time.
             .compression_level(1)
             // No zstd worker: the mcap writer feeds zstd one small write per
             // record field, and in zstd's multi-threaded mode every such
@@ -348,7 +372,7 @@ impl McapSink {
                 mcap::VERSION
             ));
         let writer = options
-            .create(BufWriter::new(file))
+            .create(BufWriter::with_capacity(WRITE_BUFFER_BYTES, file))
             .map_err(|source| RecordError::Write {
                 path: output.written_path().to_path_buf(),
                 source,

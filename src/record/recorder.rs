@@ -75,7 +75,7 @@ impl McapRecorder {
         loaded: &LoadedConfig,
         scene: Option<SceneInfo>,
     ) -> Result<Self, RecordError> {
-        let mut sink = McapSink::create(path)?;
+        let mut sink = McapSink::create_compressed(path, scenario.compression)?;
         let problem = &scenario.model.problem;
         let midspan_ch = sink.add_topic(Topic::Midspan)?;
         let modal_ch = sink.add_topic(Topic::Modal)?;

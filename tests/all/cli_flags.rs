@@ -135,6 +135,86 @@ fn run_record_every_decimates_the_channels() {
     assert_eq!(ib.run_summary.unwrap().decimation, 10);
 }
 
+/// Every message of an MCAP file: channel topic, sequence, log time, bytes.
+fn messages(path: &Path) -> Vec<(String, u32, u64, Vec<u8>)> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (
+                m.channel.topic.clone(),
+                m.sequence,
+                m.log_time,
+                m.data.into_owned(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn run_compression_chooses_the_chunk_codec_and_keeps_the_messages() {
+    let (dir, cfg) = setup("run-compression");
+    let runs = [("zstd", "zstd"), ("lz4", "lz4"), ("none", "")];
+    let mut sizes = Vec::new();
+    for (flag, _) in runs {
+        let out = dir.join(format!("{flag}.mcap"));
+        run_ok(&dir, &cfg, &out, &["--compression", flag, "-q"]);
+        sizes.push(std::fs::metadata(&out).unwrap().len());
+    }
+    let default = dir.join("default.mcap");
+    run_ok(&dir, &cfg, &default, &["-q"]);
+    let reference = messages(&dir.join("zstd.mcap"));
+    assert!(reference.len() > 1000, "{}", reference.len());
+    for (flag, codec) in runs {
+        let out = dir.join(format!("{flag}.mcap"));
+        let bytes = std::fs::read(&out).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert!(!summary.chunk_indexes.is_empty());
+        assert!(
+            summary.chunk_indexes.iter().all(|c| c.compression == codec),
+            "{flag}: {:?}",
+            summary.chunk_indexes[0].compression
+        );
+        // The codec changes the chunks' bytes, never what they hold.
+        assert!(messages(&out) == reference, "{flag}: messages differ");
+    }
+    // zstd is the default; compressed files are smaller than stored ones.
+    let bytes = std::fs::read(&default).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert!(summary
+        .chunk_indexes
+        .iter()
+        .all(|c| c.compression == "zstd"));
+    assert!(messages(&default) == reference);
+    assert!(sizes[0] < sizes[2] && sizes[1] < sizes[2], "{sizes:?}");
+    // The same key in the config file; an unknown codec names the key and the choices.
+    let o = vbi(
+        &[
+            "run",
+            cfg.to_str().unwrap(),
+            "-q",
+            "-o",
+            "x.mcap",
+            "--set",
+            "solver.compression=\"gzip\"",
+        ],
+        &dir,
+    );
+    assert_ne!(o.status.code(), Some(0));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("solver.compression") && msg.contains("lz4"),
+        "{msg}"
+    );
+    assert!(!dir.join("x.mcap").exists());
+    let o = vbi(
+        &["run", cfg.to_str().unwrap(), "--compression", "gzip"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
 #[test]
 fn run_scene_rate_sets_the_scene_frames() {
     let (dir, cfg) = setup("run-scene");

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use mcap::{MessageStream, Summary};
 use prost::{Message, Name};
+use vbi::config::schema::ChunkCompression;
 use vbi::record::mcap_sink::partial_path;
 use vbi::record::proto::{
     DescriptorIndex, MidspanDeflection, ModalState, RunSummary, Status, VehicleState, WheelContact,
@@ -142,7 +143,15 @@ fn metadata() -> BTreeMap<String, String> {
 /// each at t = k·Δt, one run summary at t = STEPS·Δt, one metadata record,
 /// one attachment.
 fn write_synthetic(path: &Path) -> Result<(), RecordError> {
-    let mut sink = McapSink::create(path)?;
+    write_synthetic_compressed(path, ChunkCompression::Zstd)
+}
+
+/// [`write_synthetic`] with chunks compressed by `compression`.
+fn write_synthetic_compressed(
+    path: &Path,
+    compression: ChunkCompression,
+) -> Result<(), RecordError> {
+    let mut sink = McapSink::create_compressed(path, compression)?;
     let midspan_ch = sink.add_topic(Topic::Midspan)?;
     let modal_ch = sink.add_topic(Topic::Modal)?;
     let mut vehicle_chs = Vec::new();
@@ -634,13 +643,10 @@ fn inspect_rejects_missing_non_mcap_and_truncated_files_clearly() {
     }
 }
 
-#[test]
-fn the_official_python_packages_decode_every_channel() {
-    let dir = scratch("python");
-    let path = dir.join("synthetic.mcap");
-    write_synthetic(&path).expect("write");
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/decode_all.py");
-    let output = match crate::common::python().arg(&script).arg(&path).output() {
+/// Runs tests/python/decode_all.py on the synthetic recording at `path` and
+/// checks it decoded every channel with its message count.
+fn python_decodes_every_channel(script: &Path, path: &Path) {
+    let output = match crate::common::python().arg(script).arg(path).output() {
         Ok(output) => output,
         Err(e) => panic!(
             "cannot run python3 ({e}); install Python 3, then \
@@ -677,7 +683,18 @@ fn the_official_python_packages_decode_every_channel() {
             "missing {line:?} in:\n{stdout}"
         );
     }
+}
 
+#[test]
+fn the_official_python_packages_decode_every_channel() {
+    let dir = scratch("python");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/decode_all.py");
+    // Every chunk codec `solver.compression` offers.
+    for compression in ChunkCompression::ALL {
+        let path = dir.join(format!("synthetic-{}.mcap", compression.name()));
+        write_synthetic_compressed(&path, compression).expect("write");
+        python_decodes_every_channel(&script, &path);
+    }
     // A registered channel without messages is a failure, not a silent pass.
     let sparse = dir.join("sparse.mcap");
     let mut sink = McapSink::create(&sparse).expect("create");
