@@ -4,10 +4,13 @@
 //!     cargo bench --bench record_throughput [-- REPS [CONFIG [--set K=V]…]]
 //!
 //! Default: Example 1 (`configs/example1-case1.toml`) at
-//! `--set solver.dt=2e-6` (89 753 steps), 9 repetitions. Prints the best and
-//! the median wall time and steps/s (the machine is shared: the best run is
-//! the one least disturbed), and checks that every repetition wrote the
-//! same bytes (the recording is deterministic whatever the thread timing).
+//! `--set solver.dt=2e-6` (89 753 steps), 9 repetitions of each chunk codec
+//! (`--compression zstd`, `lz4`, `none`; the codecs take turns, so a
+//! disturbance of the shared machine hits all three alike). Prints, per
+//! codec, the file size and the best and median wall time and steps/s (the
+//! best run is the one least disturbed), and checks that every repetition
+//! wrote the same bytes (the recording is deterministic whatever the thread
+//! timing). The output file is removed between runs, outside the timing.
 
 mod common;
 
@@ -48,48 +51,55 @@ fn main() -> anyhow::Result<()> {
     let vbi_bin = PathBuf::from(env!("CARGO_BIN_EXE_vbi"));
     let dir = std::env::temp_dir().join(format!("vbi-record-throughput-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
-    let mut walls = Vec::with_capacity(reps);
-    let mut first: Option<Vec<u8>> = None;
-    let mut identical = true;
+    let codecs = vbi::config::schema::ChunkCompression::ALL;
+    let mut walls = vec![Vec::with_capacity(reps); codecs.len()];
+    let mut first: Vec<Option<Vec<u8>>> = vec![None; codecs.len()];
+    let mut identical = vec![true; codecs.len()];
     for i in 0..reps {
-        let out = dir.join(format!("run{i}.mcap"));
-        let started = Instant::now();
-        let status = Command::new(&vbi_bin)
-            .arg("run")
-            .args(&args)
-            .arg("-q")
-            .arg("-o")
-            .arg(&out)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .status()?;
-        walls.push(started.elapsed().as_secs_f64());
-        anyhow::ensure!(status.success(), "vbi run failed: {status}");
-        let bytes = std::fs::read(&out)?;
-        match &first {
-            None => first = Some(bytes),
-            Some(f) => identical &= *f == bytes,
+        for (c, codec) in codecs.iter().enumerate() {
+            let out = dir.join(format!("run{i}-{}.mcap", codec.name()));
+            let started = Instant::now();
+            let status = Command::new(&vbi_bin)
+                .arg("run")
+                .args(&args)
+                .args(["--compression", codec.name(), "-q", "-o"])
+                .arg(&out)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .status()?;
+            walls[c].push(started.elapsed().as_secs_f64());
+            anyhow::ensure!(status.success(), "vbi run failed: {status}");
+            let bytes = std::fs::read(&out)?;
+            match &first[c] {
+                None => first[c] = Some(bytes),
+                Some(f) => identical[c] &= *f == bytes,
+            }
+            std::fs::remove_file(&out)?;
         }
-        std::fs::remove_file(&out)?;
     }
     let _ = std::fs::remove_dir(&dir);
-    walls.sort_by(f64::total_cmp);
-    let (best, median) = (walls[0], walls[walls.len() / 2]);
     println!(
-        "{} {}: {} steps, {} runs, {:.1} kB",
+        "{} {}: {} steps, {} runs per codec",
         vbi_bin.display(),
         args.join(" "),
         steps,
-        reps,
-        first.as_ref().map_or(0, |f| f.len()) as f64 / 1e3
+        reps
     );
-    println!(
-        "best   {:.3} s  {:>9.0} steps/s\nmedian {:.3} s  {:>9.0} steps/s\nall runs byte-identical: {}",
-        best,
-        steps as f64 / best,
-        median,
-        steps as f64 / median,
-        identical
-    );
+    println!("codec  file [MB]  best [s]  steps/s   median [s]  steps/s   byte-identical");
+    for (c, codec) in codecs.iter().enumerate() {
+        let w = &mut walls[c];
+        w.sort_by(f64::total_cmp);
+        let (best, median) = (w[0], w[w.len() / 2]);
+        println!(
+            "{:<6} {:>9.1}  {:>8.3}  {:>7.0}   {:>10.3}  {:>7.0}   {}",
+            codec.name(),
+            first[c].as_ref().map_or(0, |f| f.len()) as f64 / 1e6,
+            best,
+            steps as f64 / best,
+            median,
+            steps as f64 / median,
+            identical[c]
+        );
+    }
     Ok(())
 }
