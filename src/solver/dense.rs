@@ -15,6 +15,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// r-long modal vectors of the steppers, whose sequential sum waits on each
 /// addition in turn while four lanes overlap (and pack into SIMD registers).
 #[inline(always)]
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -30,6 +31,43 @@ pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
         acc[l] += p * q;
     }
     (acc[0] + acc[2]) + (acc[1] + acc[3])
+}
+
+/// (aᵀx, aᵀy, aᵀz) in one pass over a and the three vectors, each summed
+/// as [`dot4`] (the same bits as three calls): a probe's displacement,
+/// velocity and acceleration from one read of its mode shapes.
+#[inline(always)]
+pub(crate) fn dot4_with3(a: &[f64], x: &[f64], y: &[f64], z: &[f64]) -> (f64, f64, f64) {
+    let n = a.len().min(x.len()).min(y.len()).min(z.len());
+    let (a, x, y, z) = (&a[..n], &x[..n], &y[..n], &z[..n]);
+    let (mut ax, mut ay, mut az) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+    let (ac, xc, yc, zc) = (
+        a.chunks_exact(4),
+        x.chunks_exact(4),
+        y.chunks_exact(4),
+        z.chunks_exact(4),
+    );
+    let tails = (
+        ac.remainder(),
+        xc.remainder(),
+        yc.remainder(),
+        zc.remainder(),
+    );
+    for (((p, u), v), q) in ac.zip(xc).zip(yc).zip(zc) {
+        for l in 0..4 {
+            ax[l] += p[l] * u[l];
+            ay[l] += p[l] * v[l];
+            az[l] += p[l] * q[l];
+        }
+    }
+    let (at, xt, yt, zt) = tails;
+    for (l, (((p, u), v), q)) in at.iter().zip(xt).zip(yt).zip(zt).enumerate() {
+        ax[l] += p * u;
+        ay[l] += p * v;
+        az[l] += p * q;
+    }
+    let sum = |v: [f64; 4]| (v[0] + v[2]) + (v[1] + v[3]);
+    (sum(ax), sum(ay), sum(az))
 }
 
 /// (aᵀx, aᵀy, bᵀx) in one pass over a, b, x, y, each summed as [`dot4`]

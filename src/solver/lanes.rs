@@ -447,7 +447,7 @@ mod tests {
         subtract_combination, to_lanes, Portable,
     };
     use crate::solver::dense;
-    use crate::solver::dense::{dot4, dot4x3};
+    use crate::solver::dense::{dot4, dot4_with3, dot4x3};
 
     /// 19 entries of a sine of frequency `s`, in lanes (the last one padded).
     fn wave(s: f64) -> Vec<[f64; 4]> {
@@ -478,6 +478,13 @@ mod tests {
             assert_eq!(
                 [x, y, z].map(f64::to_bits),
                 [u, v, w].map(f64::to_bits),
+                "n = {n}"
+            );
+            // The probe's one-pass triple: three dot4 calls' bits.
+            let (p, q, s) = dot4_with3(&a, &b, &c, &d);
+            assert_eq!(
+                [p, q, s].map(f64::to_bits),
+                [dot4(&a, &b), dot4(&a, &c), dot4(&a, &d)].map(f64::to_bits),
                 "n = {n}"
             );
         }

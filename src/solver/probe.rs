@@ -5,7 +5,7 @@
 //! (`[[probes]]`, channel `/bridge/probes`): displacement, velocity and
 //! acceleration at any deck point.
 
-use crate::solver::dense::dot4;
+use crate::solver::dense::dot4_with3;
 use crate::solver::problem::Snapshot;
 
 /// Deflection at the probe point per unit downward load at (x, y) [m/N]
@@ -27,17 +27,9 @@ pub struct MidspanProbe {
 }
 
 impl MidspanProbe {
-    fn modal_dot(&self, q: &[f64]) -> f64 {
-        dot4(&self.psi, q)
-    }
-
     /// Dynamic deflection [m], velocity [m/s], acceleration [m/s²] at the probe.
     pub fn dynamic(&self, s: &Snapshot) -> (f64, f64, f64) {
-        (
-            self.modal_dot(&s.q),
-            self.modal_dot(&s.q_dot),
-            self.modal_dot(&s.q_ddot),
-        )
+        dot4_with3(&self.psi, &s.q, &s.q_dot, &s.q_ddot)
     }
 
     /// Quasi-static deflection [m] under the static wheel loads at the
@@ -69,8 +61,7 @@ impl PointProbe {
     /// Displacement \[m\], velocity \[m/s\], acceleration \[m/s²\] at the point,
     /// up positive. Allocates nothing.
     pub fn dynamic(&self, s: &Snapshot) -> (f64, f64, f64) {
-        let psi = &self.psi;
-        (dot4(psi, &s.q), dot4(psi, &s.q_dot), dot4(psi, &s.q_ddot))
+        dot4_with3(&self.psi, &s.q, &s.q_dot, &s.q_ddot)
     }
 }
 
