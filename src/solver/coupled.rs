@@ -24,7 +24,7 @@
 //!   four-lane chunks ([`crate::solver::lanes`]), so the r-long loops run
 //!   whole SIMD operations without a scalar remainder; the dot products sum
 //!   in four interleaved lanes.
-//! - For two or four damped tyres (one vehicle) S's lower triangle with L∘ψ,
+//! - For one to four damped tyres (one vehicle) S's lower triangle with L∘ψ,
 //!   the multipliers and the correction take one pass over the modes each,
 //!   and the Cholesky runs on fixed-size arrays, in the general code's order.
 //! - ℓᵀz sums ℓ's nonzero entries only; the vehicle blocks are stored by
@@ -580,11 +580,13 @@ impl<'a> CoupledStepper<'a> {
     /// ones unless some separated).
     #[inline(always)]
     fn woodbury_correction<W: Wide>(&mut self, w: W) {
-        // Two or four contacts in the update (one vehicle's damped tyres)
+        // One to four contacts in the update (one vehicle's damped tyres)
         // take fixed-size passes; any other count the general ones, with
         // the same operations in the same order.
         match self.woodbury.len() {
+            1 => self.modal_update_fixed::<1, W>(w),
             2 => self.modal_update_fixed::<2, W>(w),
+            3 => self.modal_update_fixed::<3, W>(w),
             4 => self.modal_update_fixed::<4, W>(w),
             _ => self.modal_update_general(w),
         }
@@ -819,7 +821,7 @@ fn solve_small<S: Square>(l: &S, inv_diag: &[f64], b: &mut [f64]) {
 
 /// λ ← S⁻¹ λ for S of exactly N×N (row-major, lower triangle read):
 /// [`factor_small`] and [`solve_small`] on an N×N array, whose known size
-/// lets the loops unroll into registers (one vehicle's two or four damped
+/// lets the loops unroll into registers (one vehicle's one to four damped
 /// tyres). False if S is not positive definite.
 #[inline(always)]
 fn solve_spd<const N: usize>(s: &[f64], lambda: &mut [f64]) -> bool {
@@ -891,7 +893,7 @@ mod small_solve_tests {
     #[test]
     fn the_fixed_size_solve_gives_the_bits_of_the_general_one() {
         for seed in [0.1, 1.7, 4.2, 9.9] {
-            for n in [2, 4] {
+            for n in 1..=4 {
                 let (s, b) = system(n, seed);
                 let (mut l, mut inv, mut general) = (s.clone(), vec![0.0; n], b.clone());
                 let mut l = Strided {
@@ -901,10 +903,11 @@ mod small_solve_tests {
                 assert!(factor_small(&mut l, &mut inv));
                 solve_small(&l, &inv, &mut general);
                 let mut fixed = b.clone();
-                let ok = if n == 2 {
-                    solve_spd::<2>(&s, &mut fixed)
-                } else {
-                    solve_spd::<4>(&s, &mut fixed)
+                let ok = match n {
+                    1 => solve_spd::<1>(&s, &mut fixed),
+                    2 => solve_spd::<2>(&s, &mut fixed),
+                    3 => solve_spd::<3>(&s, &mut fixed),
+                    _ => solve_spd::<4>(&s, &mut fixed),
                 };
                 assert!(ok);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

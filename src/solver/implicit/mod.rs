@@ -67,7 +67,7 @@
 //! second pass over the modes.
 //!
 //! The modal part of each level is held in zero-padded four-lane chunks
-//! ([`crate::solver::lanes`]); for two or four tyres (one vehicle) S, its
+//! ([`crate::solver::lanes`]); for one to four tyres (one vehicle) S, its
 //! right-hand side and the correction each take one pass over the modes and
 //! the LU runs on fixed-size arrays, with the general code's operations in
 //! the same order.
@@ -845,11 +845,13 @@ impl<'a> ImplicitStepper<'a> {
             let hat = &mut self.psi_hat[a * rl..(a + 1) * rl];
             lanes::add_scaled(w, psi_a, sigma, dpsi_a, hat);
         }
-        // Two or four tyres in the update (one vehicle) take fixed-size
+        // One to four tyres in the update (one vehicle) take fixed-size
         // passes; any other count the general ones, with the same operations
         // in the same order.
         match m {
+            1 => self.modal_update_fixed::<1, W>(w),
             2 => self.modal_update_fixed::<2, W>(w),
+            3 => self.modal_update_fixed::<3, W>(w),
             4 => self.modal_update_fixed::<4, W>(w),
             _ => self.modal_update_general(w),
         }
@@ -1039,7 +1041,7 @@ fn lu_solve<S: Square>(s: &S, pivots: &[usize], b: &mut [f64]) {
 
 /// b ← S⁻¹ b for S of exactly N×N (row-major): [`lu_in_place`] and
 /// [`lu_solve`] on an N×N array, whose known size lets the loops unroll
-/// (one vehicle's two or four tyres). False on a zero or non-finite pivot.
+/// (one vehicle's one to four tyres). False on a zero or non-finite pivot.
 #[inline(always)]
 fn lu_solve_fixed<const N: usize>(s: &[f64], b: &mut [f64]) -> bool {
     let (Some(mut a), Some(b)) = (fixed_square::<N>(s), b.get_mut(..N)) else {
@@ -1095,7 +1097,7 @@ mod small_solve_tests {
     #[test]
     fn the_fixed_size_lu_gives_the_bits_of_the_general_one() {
         for seed in [0.1, 1.7, 4.2, 9.9] {
-            for n in [2, 4] {
+            for n in 1..=4 {
                 // Small diagonal, so the pivot search swaps rows.
                 let s: Vec<f64> = (0..n * n)
                     .map(|k| {
@@ -1112,10 +1114,11 @@ mod small_solve_tests {
                 assert!(lu_in_place(&mut lu, &mut pivots));
                 lu_solve(&lu, &pivots, &mut general);
                 let mut fixed = b.clone();
-                let ok = if n == 2 {
-                    lu_solve_fixed::<2>(&s, &mut fixed)
-                } else {
-                    lu_solve_fixed::<4>(&s, &mut fixed)
+                let ok = match n {
+                    1 => lu_solve_fixed::<1>(&s, &mut fixed),
+                    2 => lu_solve_fixed::<2>(&s, &mut fixed),
+                    3 => lu_solve_fixed::<3>(&s, &mut fixed),
+                    _ => lu_solve_fixed::<4>(&s, &mut fixed),
                 };
                 assert!(ok);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
