@@ -105,6 +105,13 @@ impl ContactShapes {
         &self.psi[ci * self.rl..(ci + 1) * self.rl]
     }
 
+    /// ψ of every contact in lanes, one after another (contact `ci` at
+    /// lanes `ci · rl ..`).
+    #[inline(always)]
+    pub fn psi_all(&self) -> &[Lane] {
+        &self.psi
+    }
+
     /// ∂ψ/∂x of contact `ci` in lanes (zero-padded).
     #[inline(always)]
     pub fn dpsi_lanes(&self, ci: usize) -> &[Lane] {

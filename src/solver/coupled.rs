@@ -115,7 +115,10 @@ pub struct CoupledStepper<'a> {
     d_prev: Vec<f64>,
     d_curr: Vec<f64>,
     d_next: Vec<f64>,
-    /// Σ f ψ over the contacts (r).
+    /// Each contact's force coefficient f, gathered for the predictor's
+    /// Σ f ψ (nt).
+    coefs: Vec<f64>,
+    /// Σ f ψ over the contacts (r), for more than four contacts.
     rhs: Vec<Lane>,
     /// The modal velocity and acceleration at tₙ (r).
     y_rate: Vec<Lane>,
@@ -260,6 +263,7 @@ impl<'a> CoupledStepper<'a> {
             d_prev: vec![0.0; n],
             d_curr: vec![0.0; n],
             d_next: vec![0.0; n],
+            coefs: vec![0.0; nt],
             rhs: vec![[0.0; 4]; rl],
             y_rate: vec![[0.0; 4]; rl],
             y_acc: vec![[0.0; 4]; rl],
@@ -492,21 +496,30 @@ impl<'a> CoupledStepper<'a> {
     #[inline(always)]
     fn solve_next<W: Wide>(&mut self, w: W) {
         let rl = self.rl;
-        // Predictor u = B⁻¹ rhs with B the block-diagonal part.
-        self.rhs.fill([0.0; 4]);
-        for (ci, t) in self.terms.iter().enumerate() {
-            lanes::axpy(w, t.coef, self.shapes.psi_lanes(ci), &mut self.rhs);
+        // Predictor u = B⁻¹ rhs with B the block-diagonal part. Up to four
+        // contacts sum rhs = Σ f ψ lane by lane inside the same pass; more
+        // build rhs first. Either way the same operations in the same order.
+        for (f, t) in self.coefs.iter_mut().zip(&self.terms) {
+            *f = t.coef;
         }
         let (y, _) = split_levels(&self.d_curr, rl);
         let (yp, _) = split_levels(&self.d_prev, rl);
         let (yn, _) = split_levels_mut(&mut self.d_next, rl);
-        lanes::combine3(
-            w,
-            (&self.alpha, y),
-            (&self.beta, yp),
-            (&self.lhs_inv_modal, &self.rhs),
-            yn,
-        );
+        let (alpha, beta, l) = (&self.alpha, &self.beta, &self.lhs_inv_modal);
+        let (f, psi) = (&self.coefs[..], self.shapes.psi_all());
+        match f.len() {
+            1 => lanes::combine2_and_scaled_sum::<W, 1>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
+            2 => lanes::combine2_and_scaled_sum::<W, 2>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
+            3 => lanes::combine2_and_scaled_sum::<W, 3>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
+            4 => lanes::combine2_and_scaled_sum::<W, 4>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
+            _ => {
+                self.rhs.fill([0.0; 4]);
+                for (ci, &fc) in f.iter().enumerate() {
+                    lanes::axpy(w, fc, self.shapes.psi_lanes(ci), &mut self.rhs);
+                }
+                lanes::combine3(w, (alpha, y), (beta, yp), (l, &self.rhs), yn);
+            }
+        }
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let (curr, prev) = self.vehicle_scratch.split_at_mut(vb.step_gravity.len());

@@ -383,6 +383,72 @@ pub(crate) fn combine2<W: Wide>(
     }
 }
 
+/// out = a ∘ x + b ∘ y + f₀ z₀ + … + f_{N−1} z_{N−1} for the N vectors zⱼ
+/// held one after another in `zs` (each `out.len()` lanes), added in that
+/// order: the bits of [`combine2`] then one [`axpy`] per j, in one pass.
+#[inline(always)]
+pub(crate) fn combine2_and_combination<W: Wide, const N: usize>(
+    w: W,
+    (a, x): (&[Lane], &[Lane]),
+    (b, y): (&[Lane], &[Lane]),
+    (f, zs): (&[f64], &[Lane]),
+    out: &mut [Lane],
+) {
+    let n = out.len();
+    let (Some(f), Some(zs)) = (f.get(..N), zs.get(..N * n)) else {
+        return;
+    };
+    let mut scale = [w.splat(0.0); N];
+    let mut z: [&[Lane]; N] = [&[]; N];
+    for j in 0..N {
+        scale[j] = w.splat(f[j]);
+        z[j] = &zs[j * n..(j + 1) * n];
+    }
+    let terms = a.iter().zip(x).zip(b.iter().zip(y));
+    for (k, (o, ((a, x), (b, y)))) in out.iter_mut().zip(terms).enumerate() {
+        let ax = w.mul(w.load(a), w.load(x));
+        let mut acc = w.add(ax, w.mul(w.load(b), w.load(y)));
+        for j in 0..N {
+            acc = w.add(acc, w.mul(scale[j], w.load(&z[j][k])));
+        }
+        w.store(o, acc);
+    }
+}
+
+/// out = a ∘ x + b ∘ y + c ∘ (Σⱼ fⱼ zⱼ) over the N vectors zⱼ held one
+/// after another in `zs` (each `out.len()` lanes): the bits of zeroing a
+/// vector s, one [`axpy`] of fⱼ zⱼ into it per j in order, then
+/// (a ∘ x + b ∘ y) + c ∘ s, in one pass over the lanes without storing s.
+#[inline(always)]
+pub(crate) fn combine2_and_scaled_sum<W: Wide, const N: usize>(
+    w: W,
+    (a, x): (&[Lane], &[Lane]),
+    (b, y): (&[Lane], &[Lane]),
+    (c, f, zs): (&[Lane], &[f64], &[Lane]),
+    out: &mut [Lane],
+) {
+    let n = out.len();
+    let (Some(f), Some(zs)) = (f.get(..N), zs.get(..N * n)) else {
+        return;
+    };
+    let mut scale = [w.splat(0.0); N];
+    let mut z: [&[Lane]; N] = [&[]; N];
+    for j in 0..N {
+        scale[j] = w.splat(f[j]);
+        z[j] = &zs[j * n..(j + 1) * n];
+    }
+    let terms = a.iter().zip(x).zip(b.iter().zip(y)).zip(c);
+    for (k, (o, (((a, x), (b, y)), c))) in out.iter_mut().zip(terms).enumerate() {
+        let mut sum = w.splat(0.0);
+        for j in 0..N {
+            sum = w.add(sum, w.mul(scale[j], w.load(&z[j][k])));
+        }
+        let ax = w.mul(w.load(a), w.load(x));
+        let by = w.mul(w.load(b), w.load(y));
+        w.store(o, w.add(w.add(ax, by), w.mul(w.load(c), sum)));
+    }
+}
+
 /// out = a ∘ x + b ∘ y + c ∘ z, summed in that order.
 #[inline(always)]
 pub(crate) fn combine3<W: Wide>(
@@ -443,8 +509,9 @@ pub(crate) fn central_differences<W: Wide>(
 #[cfg(test)]
 mod tests {
     use super::{
-        axpy, dot, dot3, dots_with, gram_full, matvec_columns, product, scaled_gram_lower,
-        subtract_combination, to_lanes, Portable,
+        axpy, combine2, combine2_and_combination, combine2_and_scaled_sum, combine3, dot, dot3,
+        dots_with, gram_full, matvec_columns, product, scaled_gram_lower, subtract_combination,
+        to_lanes, Portable,
     };
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4_with3, dot4x3};
@@ -584,5 +651,58 @@ mod tests {
                 .collect::<Vec<_>>()
         };
         assert_eq!(bits(&once), bits(&each));
+    }
+
+    /// The predictor's one pass gives the bits of Σ f ψ built by axpys from
+    /// zero, then combined with the two state terms.
+    #[test]
+    fn the_one_pass_predictor_and_residual_give_the_bits_of_their_axpys() {
+        let v = wave;
+        let (a, x, b, y, l) = (v(0.21), v(1.3), v(2.2), v(0.6), v(0.017));
+        let z = [v(0.9), v(1.7), v(0.2), v(3.3)];
+        let f = [3.5e4, -2.0e-3, 1.0, -7.7e5];
+        let zs: Vec<_> = z.iter().flat_map(|v| v.iter().copied()).collect();
+        let bits = |v: &[[f64; 4]]| {
+            v.as_flattened()
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        for n in 1..=4 {
+            let mut sum = vec![[0.0; 4]; a.len()];
+            for (fj, zj) in f.iter().zip(&z).take(n) {
+                axpy(Portable, *fj, zj, &mut sum);
+            }
+            let mut each = vec![[0.0; 4]; a.len()];
+            combine3(Portable, (&a, &x), (&b, &y), (&l, &sum), &mut each);
+            let mut once = vec![[0.0; 4]; a.len()];
+            let (sa, sb, sc) = (
+                (&a[..], &x[..]),
+                (&b[..], &y[..]),
+                (&l[..], &f[..n], &zs[..]),
+            );
+            match n {
+                1 => combine2_and_scaled_sum::<_, 1>(Portable, sa, sb, sc, &mut once),
+                2 => combine2_and_scaled_sum::<_, 2>(Portable, sa, sb, sc, &mut once),
+                3 => combine2_and_scaled_sum::<_, 3>(Portable, sa, sb, sc, &mut once),
+                _ => combine2_and_scaled_sum::<_, 4>(Portable, sa, sb, sc, &mut once),
+            }
+            assert_eq!(bits(&once), bits(&each), "{n} vectors");
+            // The implicit residual's: combine2, then one axpy per vector.
+            let mut each = vec![[0.0; 4]; a.len()];
+            combine2(Portable, (&a, &x), (&b, &y), &mut each);
+            for (fj, zj) in f.iter().zip(&z).take(n) {
+                axpy(Portable, *fj, zj, &mut each);
+            }
+            let mut once = vec![[0.0; 4]; a.len()];
+            let sc = (&f[..n], &zs[..]);
+            match n {
+                1 => combine2_and_combination::<_, 1>(Portable, sa, sb, sc, &mut once),
+                2 => combine2_and_combination::<_, 2>(Portable, sa, sb, sc, &mut once),
+                3 => combine2_and_combination::<_, 3>(Portable, sa, sb, sc, &mut once),
+                _ => combine2_and_combination::<_, 4>(Portable, sa, sb, sc, &mut once),
+            }
+            assert_eq!(bits(&once), bits(&each), "residual, {n} vectors");
+        }
     }
 }

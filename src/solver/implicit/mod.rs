@@ -542,12 +542,6 @@ impl<'a> ImplicitStepper<'a> {
         deck_w: &mut [f64],
     ) {
         let (rl, rp) = (self.rl, 4 * self.rl);
-        lanes::combine2(
-            w,
-            (&self.two_xi_omega, modal(v, rl)),
-            (&self.omega2, modal(d, rl)),
-            modal_mut(out, rl),
-        );
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let seg = &mut out[o..o + k];
@@ -570,9 +564,27 @@ impl<'a> ImplicitStepper<'a> {
             }
         }
         self.forces_into(w, d, v, force, deck_w);
-        for (ci, c) in self.contacts.iter().enumerate() {
-            let f = force[ci];
-            lanes::axpy(w, f, self.shapes.psi_lanes(ci), modal_mut(out, rl));
+        // The modal part: C_r v + K_r d, then + f ψ per contact in order
+        // (up to four contacts in the same pass over the modes).
+        let (damping, stiffness) = (
+            (&self.two_xi_omega[..], modal(v, rl)),
+            (&self.omega2[..], modal(d, rl)),
+        );
+        let shapes = (&force[..], self.shapes.psi_all());
+        let out_modal = modal_mut(out, rl);
+        match self.contacts.len() {
+            1 => lanes::combine2_and_combination::<W, 1>(w, damping, stiffness, shapes, out_modal),
+            2 => lanes::combine2_and_combination::<W, 2>(w, damping, stiffness, shapes, out_modal),
+            3 => lanes::combine2_and_combination::<W, 3>(w, damping, stiffness, shapes, out_modal),
+            4 => lanes::combine2_and_combination::<W, 4>(w, damping, stiffness, shapes, out_modal),
+            _ => {
+                lanes::combine2(w, damping, stiffness, out_modal);
+                for (ci, &f) in force.iter().enumerate() {
+                    lanes::axpy(w, f, self.shapes.psi_lanes(ci), out_modal);
+                }
+            }
+        }
+        for (c, &f) in self.contacts.iter().zip(force.iter()) {
             if c.is_tyre {
                 let o = rp + c.dof_offset;
                 for (k, l) in c.ell.iter().enumerate() {
