@@ -120,6 +120,8 @@ pub struct CoupledStepper<'a> {
     coefs: Vec<f64>,
     /// Σ f ψ over the contacts (r), for more than four contacts.
     rhs: Vec<Lane>,
+    /// ψᵀẏ per contact at tₙ (nt), for the tyre forces.
+    deck_rates: Vec<f64>,
     /// The modal velocity and acceleration at tₙ (r).
     y_rate: Vec<Lane>,
     y_acc: Vec<Lane>,
@@ -265,6 +267,7 @@ impl<'a> CoupledStepper<'a> {
             d_next: vec![0.0; n],
             coefs: vec![0.0; nt],
             rhs: vec![[0.0; 4]; rl],
+            deck_rates: vec![0.0; nt],
             y_rate: vec![[0.0; 4]; rl],
             y_acc: vec![[0.0; 4]; rl],
             shapes: ContactShapes::new(problem, dt),
@@ -721,17 +724,29 @@ impl<'a> CoupledStepper<'a> {
             &mut snap.z_dot,
             &mut snap.z_ddot,
         );
-        let per_contact = self.contacts.iter().zip(&self.terms);
+        // ψᵀẏ of every contact: up to four in one pass over the modes.
+        let rates = &mut self.deck_rates;
+        match rates.len() {
+            1 => Self::deck_rates_fixed::<1, W>(w, &self.shapes, &self.y_rate, rates),
+            2 => Self::deck_rates_fixed::<2, W>(w, &self.shapes, &self.y_rate, rates),
+            3 => Self::deck_rates_fixed::<3, W>(w, &self.shapes, &self.y_rate, rates),
+            4 => Self::deck_rates_fixed::<4, W>(w, &self.shapes, &self.y_rate, rates),
+            _ => {
+                for (ci, rate) in rates.iter_mut().enumerate() {
+                    *rate = lanes::dot(w, self.shapes.psi_lanes(ci), &self.y_rate);
+                }
+            }
+        }
+        let per_contact = self.contacts.iter().zip(&self.terms).zip(&self.deck_rates);
         let recorded = snap
             .contact_force
             .iter_mut()
             .zip(&mut snap.deck_displacement);
-        for (ci, ((c, t), (force, deck))) in per_contact.zip(recorded).enumerate() {
+        for (ci, (((c, t), &rate), (force, deck))) in per_contact.zip(recorded).enumerate() {
             *force = if c.is_tyre {
-                let psi = self.shapes.psi_lanes(ci);
                 *deck = t.w;
                 snap.gap[ci] = (t.u - t.w - t.road).max(0.0);
-                let w_dot = lanes::dot(w, psi, &self.y_rate) + t.conv;
+                let w_dot = rate + t.conv;
                 let u_dot = c.spring_end(&snap.z_dot);
                 c.kt * (t.w + t.road - t.u) + c.ct * (w_dot + t.road_rate - u_dot)
             } else {
@@ -739,6 +754,21 @@ impl<'a> CoupledStepper<'a> {
                 c.load
             };
         }
+    }
+
+    /// ψᵀẏ for exactly N contacts, each summed as [`lanes::dot`]'s.
+    #[inline(always)]
+    fn deck_rates_fixed<const N: usize, W: Wide>(
+        w: W,
+        shapes: &ContactShapes,
+        y_rate: &[Lane],
+        out: &mut [f64],
+    ) {
+        let mut psi: [&[Lane]; N] = [&[]; N];
+        for (ci, p) in psi.iter_mut().enumerate() {
+            *p = shapes.psi_lanes(ci);
+        }
+        out[..N].copy_from_slice(&lanes::dots_with(w, psi, y_rate));
     }
 
     /// The complete state at the time of the last [`Self::step`].
