@@ -352,6 +352,24 @@ pub(crate) fn product<W: Wide>(w: W, a: &[Lane], b: &[Lane], out: &mut [Lane]) {
     }
 }
 
+/// p = a ∘ x and q = x + s · y in one pass: the bits of [`product`] and
+/// [`add_scaled`].
+#[inline(always)]
+pub(crate) fn product_and_add_scaled<W: Wide>(
+    w: W,
+    a: &[Lane],
+    (x, s, y): (&[Lane], f64, &[Lane]),
+    p: &mut [Lane],
+    q: &mut [Lane],
+) {
+    let s = w.splat(s);
+    for ((((pk, qk), ak), xk), yk) in p.iter_mut().zip(q).zip(a).zip(x).zip(y) {
+        let xv = w.load(xk);
+        w.store(pk, w.mul(w.load(ak), xv));
+        w.store(qk, w.add(xv, w.mul(s, w.load(yk))));
+    }
+}
+
 /// x ← b ∘ x.
 #[inline(always)]
 pub(crate) fn scale<W: Wide>(w: W, b: &[Lane], x: &mut [Lane]) {
@@ -362,6 +380,7 @@ pub(crate) fn scale<W: Wide>(w: W, b: &[Lane], x: &mut [Lane]) {
 
 /// out = x + s · y.
 #[inline(always)]
+#[cfg(test)]
 pub(crate) fn add_scaled<W: Wide>(w: W, x: &[Lane], s: f64, y: &[Lane], out: &mut [Lane]) {
     let s = w.splat(s);
     for ((o, p), q) in out.iter_mut().zip(x).zip(y) {
@@ -509,9 +528,9 @@ pub(crate) fn central_differences<W: Wide>(
 #[cfg(test)]
 mod tests {
     use super::{
-        axpy, combine2, combine2_and_combination, combine2_and_scaled_sum, combine3, dot, dot3,
-        dots_with, gram_full, matvec_columns, product, scaled_gram_lower, subtract_combination,
-        to_lanes, Portable,
+        add_scaled, axpy, combine2, combine2_and_combination, combine2_and_scaled_sum, combine3,
+        dot, dot3, dots_with, gram_full, matvec_columns, product, product_and_add_scaled,
+        scaled_gram_lower, subtract_combination, to_lanes, Portable,
     };
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4_with3, dot4x3};
@@ -704,5 +723,24 @@ mod tests {
             }
             assert_eq!(bits(&once), bits(&each), "residual, {n} vectors");
         }
+    }
+
+    /// The implicit stepper's one pass gives product's and add_scaled's bits.
+    #[test]
+    fn product_and_add_scaled_gives_the_bits_of_each() {
+        let (a, x, y) = (wave(0.4), wave(1.9), wave(0.13));
+        let bits = |v: &[[f64; 4]]| {
+            v.as_flattened()
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        let (mut p, mut q) = (vec![[0.0; 4]; a.len()], vec![[0.0; 4]; a.len()]);
+        product_and_add_scaled(Portable, &a, (&x, -3.7e-2, &y), &mut p, &mut q);
+        let (mut p1, mut q1) = (vec![[0.0; 4]; a.len()], vec![[0.0; 4]; a.len()]);
+        product(Portable, &a, &x, &mut p1);
+        add_scaled(Portable, &x, -3.7e-2, &y, &mut q1);
+        assert_eq!(bits(&p), bits(&p1));
+        assert_eq!(bits(&q), bits(&q1));
     }
 }

@@ -808,13 +808,38 @@ impl<'a> ImplicitStepper<'a> {
             for (a, &pa) in self.woodbury.iter().enumerate() {
                 force[self.tyres[pa]] += self.lambda[a];
             }
-            for ci in 0..self.contacts.len() {
-                deck_w[ci] = lanes::dot(w, self.shapes.psi_lanes(ci), modal(&self.d, rl));
+            // wₙ₊₁ = ψᵀd: up to four contacts in one pass over the modes.
+            let d_modal = modal(&self.d, rl);
+            match deck_w.len() {
+                1 => Self::deck_dots::<1, W>(w, &self.shapes, d_modal, &mut deck_w),
+                2 => Self::deck_dots::<2, W>(w, &self.shapes, d_modal, &mut deck_w),
+                3 => Self::deck_dots::<3, W>(w, &self.shapes, d_modal, &mut deck_w),
+                4 => Self::deck_dots::<4, W>(w, &self.shapes, d_modal, &mut deck_w),
+                _ => {
+                    for (ci, dw) in deck_w.iter_mut().enumerate() {
+                        *dw = lanes::dot(w, self.shapes.psi_lanes(ci), d_modal);
+                    }
+                }
             }
         }
         self.n_prev = res;
         self.force = force;
         self.deck_w = deck_w;
+    }
+
+    /// ψᵀx for exactly N contacts, each summed as [`lanes::dot`]'s.
+    #[inline(always)]
+    fn deck_dots<const N: usize, W: Wide>(
+        w: W,
+        shapes: &ContactShapes,
+        x: &[Lane],
+        out: &mut [f64],
+    ) {
+        let mut psi: [&[Lane]; N] = [&[]; N];
+        for (ci, p) in psi.iter_mut().enumerate() {
+            *p = shapes.psi_lanes(ci);
+        }
+        out[..N].copy_from_slice(&lanes::dots_with(w, psi, x));
     }
 
     /// rhs ← A⁻¹ rhs by Woodbury (module docs): u = B⁻¹ rhs, then
@@ -840,13 +865,8 @@ impl<'a> ImplicitStepper<'a> {
         if m == 0 {
             return;
         }
-        for (b, &pb) in self.woodbury.iter().enumerate() {
-            let psi = self.shapes.psi_lanes(self.tyres[pb]);
-            let wr = &mut self.wr[b * rl..(b + 1) * rl];
-            lanes::product(w, &self.b_inv_modal, psi, wr);
-        }
-        // uₐ = pₐ ĝₐ with ĝₐ = (ψₐ + σₐ ∂ψₐ/∂x, −ℓₐ), σₐ = sₐ/pₐ: one pass
-        // over the modes per pair instead of two.
+        // Per tyre in the update, one pass over the modes: B_r⁻¹ψ (W's
+        // modal part) and uₐ = pₐ ĝₐ's ĝₐ = (ψₐ + σₐ ∂ψₐ/∂x, −ℓₐ), σₐ = sₐ/pₐ.
         for (a, &pa) in self.woodbury.iter().enumerate() {
             let ca = self.tyres[pa];
             let p = self.p[pa];
@@ -854,8 +874,9 @@ impl<'a> ImplicitStepper<'a> {
             let sigma = if p != 0.0 { sa / p } else { 0.0 };
             let psi_a = self.shapes.psi_lanes(ca);
             let dpsi_a = self.shapes.dpsi_lanes(ca);
+            let wr = &mut self.wr[a * rl..(a + 1) * rl];
             let hat = &mut self.psi_hat[a * rl..(a + 1) * rl];
-            lanes::add_scaled(w, psi_a, sigma, dpsi_a, hat);
+            lanes::product_and_add_scaled(w, &self.b_inv_modal, (psi_a, sigma, dpsi_a), wr, hat);
         }
         // One to four tyres in the update (one vehicle) take fixed-size
         // passes; any other count the general ones, with the same operations
