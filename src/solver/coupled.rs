@@ -724,19 +724,8 @@ impl<'a> CoupledStepper<'a> {
             &mut snap.z_dot,
             &mut snap.z_ddot,
         );
-        // ψᵀẏ of every contact: up to four in one pass over the modes.
-        let rates = &mut self.deck_rates;
-        match rates.len() {
-            1 => Self::deck_rates_fixed::<1, W>(w, &self.shapes, &self.y_rate, rates),
-            2 => Self::deck_rates_fixed::<2, W>(w, &self.shapes, &self.y_rate, rates),
-            3 => Self::deck_rates_fixed::<3, W>(w, &self.shapes, &self.y_rate, rates),
-            4 => Self::deck_rates_fixed::<4, W>(w, &self.shapes, &self.y_rate, rates),
-            _ => {
-                for (ci, rate) in rates.iter_mut().enumerate() {
-                    *rate = lanes::dot(w, self.shapes.psi_lanes(ci), &self.y_rate);
-                }
-            }
-        }
+        // ψᵀẏ of every contact, four at a time in one pass over the modes.
+        lanes::dots_each(w, self.shapes.psi_all(), &self.y_rate, &mut self.deck_rates);
         let per_contact = self.contacts.iter().zip(&self.terms).zip(&self.deck_rates);
         let recorded = snap
             .contact_force
@@ -754,21 +743,6 @@ impl<'a> CoupledStepper<'a> {
                 c.load
             };
         }
-    }
-
-    /// ψᵀẏ for exactly N contacts, each summed as [`lanes::dot`]'s.
-    #[inline(always)]
-    fn deck_rates_fixed<const N: usize, W: Wide>(
-        w: W,
-        shapes: &ContactShapes,
-        y_rate: &[Lane],
-        out: &mut [f64],
-    ) {
-        let mut psi: [&[Lane]; N] = [&[]; N];
-        for (ci, p) in psi.iter_mut().enumerate() {
-            *p = shapes.psi_lanes(ci);
-        }
-        out[..N].copy_from_slice(&lanes::dots_with(w, psi, y_rate));
     }
 
     /// The complete state at the time of the last [`Self::step`].

@@ -261,6 +261,41 @@ pub(crate) fn dots_with<W: Wide, const N: usize>(w: W, x: [&[Lane]; N], y: &[Lan
     out
 }
 
+/// out[j] = vⱼᵀx for the out.len() vectors vⱼ held one after another in
+/// `vs` (each x.len() lanes), four at a time in one pass over the lanes
+/// ([`dots_with`]); each sum as [`dot`]'s.
+#[inline(always)]
+pub(crate) fn dots_each<W: Wide>(w: W, vs: &[Lane], x: &[Lane], out: &mut [f64]) {
+    let n = x.len();
+    let Some(vs) = vs.get(..out.len() * n) else {
+        return;
+    };
+    let mut first = 0;
+    while first < out.len() {
+        let v = |j: usize| &vs[(first + j) * n..(first + j + 1) * n];
+        let taken = match out.len() - first {
+            1 => {
+                out[first] = dot(w, v(0), x);
+                1
+            }
+            2 => {
+                out[first..first + 2].copy_from_slice(&dots_with(w, [v(0), v(1)], x));
+                2
+            }
+            3 => {
+                out[first..first + 3].copy_from_slice(&dots_with(w, [v(0), v(1), v(2)], x));
+                3
+            }
+            _ => {
+                let d = dots_with(w, [v(0), v(1), v(2), v(3)], x);
+                out[first..first + 4].copy_from_slice(&d);
+                4
+            }
+        };
+        first += taken;
+    }
+}
+
 /// y ← y + (−c₀) x₀ + … + (−c_{N−1}) x_{N−1} for the N consecutive vectors
 /// of `xs` (each y.len() lanes), added in that order: the bits of one
 /// [`axpy`] with −c_b per vector, in one pass over y.
@@ -529,8 +564,8 @@ pub(crate) fn central_differences<W: Wide>(
 mod tests {
     use super::{
         add_scaled, axpy, combine2, combine2_and_combination, combine2_and_scaled_sum, combine3,
-        dot, dot3, dots_with, gram_full, matvec_columns, product, product_and_add_scaled,
-        scaled_gram_lower, subtract_combination, to_lanes, Portable,
+        dot, dot3, dots_each, dots_with, gram_full, matvec_columns, product,
+        product_and_add_scaled, scaled_gram_lower, subtract_combination, to_lanes, Portable,
     };
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4_with3, dot4x3};
@@ -742,5 +777,24 @@ mod tests {
         add_scaled(Portable, &x, -3.7e-2, &y, &mut q1);
         assert_eq!(bits(&p), bits(&p1));
         assert_eq!(bits(&q), bits(&q1));
+    }
+
+    /// Dots of any number of vectors, four at a time: dot's bits.
+    #[test]
+    fn dots_each_gives_the_bits_of_dot_for_any_count() {
+        let x = wave(0.77);
+        for count in 1..=9 {
+            let vs: Vec<_> = (0..count).flat_map(|j| wave(0.3 + j as f64)).collect();
+            let mut out = vec![0.0; count];
+            dots_each(Portable, &vs, &x, &mut out);
+            for (j, got) in out.iter().enumerate() {
+                let v = &vs[j * x.len()..(j + 1) * x.len()];
+                assert_eq!(
+                    got.to_bits(),
+                    dot(Portable, v, &x).to_bits(),
+                    "{j} of {count}"
+                );
+            }
+        }
     }
 }

@@ -808,38 +808,12 @@ impl<'a> ImplicitStepper<'a> {
             for (a, &pa) in self.woodbury.iter().enumerate() {
                 force[self.tyres[pa]] += self.lambda[a];
             }
-            // wₙ₊₁ = ψᵀd: up to four contacts in one pass over the modes.
-            let d_modal = modal(&self.d, rl);
-            match deck_w.len() {
-                1 => Self::deck_dots::<1, W>(w, &self.shapes, d_modal, &mut deck_w),
-                2 => Self::deck_dots::<2, W>(w, &self.shapes, d_modal, &mut deck_w),
-                3 => Self::deck_dots::<3, W>(w, &self.shapes, d_modal, &mut deck_w),
-                4 => Self::deck_dots::<4, W>(w, &self.shapes, d_modal, &mut deck_w),
-                _ => {
-                    for (ci, dw) in deck_w.iter_mut().enumerate() {
-                        *dw = lanes::dot(w, self.shapes.psi_lanes(ci), d_modal);
-                    }
-                }
-            }
+            // wₙ₊₁ = ψᵀd, four contacts at a time in one pass over the modes.
+            lanes::dots_each(w, self.shapes.psi_all(), modal(&self.d, rl), &mut deck_w);
         }
         self.n_prev = res;
         self.force = force;
         self.deck_w = deck_w;
-    }
-
-    /// ψᵀx for exactly N contacts, each summed as [`lanes::dot`]'s.
-    #[inline(always)]
-    fn deck_dots<const N: usize, W: Wide>(
-        w: W,
-        shapes: &ContactShapes,
-        x: &[Lane],
-        out: &mut [f64],
-    ) {
-        let mut psi: [&[Lane]; N] = [&[]; N];
-        for (ci, p) in psi.iter_mut().enumerate() {
-            *p = shapes.psi_lanes(ci);
-        }
-        out[..N].copy_from_slice(&lanes::dots_with(w, psi, x));
     }
 
     /// rhs ← A⁻¹ rhs by Woodbury (module docs): u = B⁻¹ rhs, then
