@@ -136,6 +136,9 @@ pub struct BeamModel {
     supports: Vec<Support>,
     /// Node positions x \[m\] from the left end, strictly increasing.
     node_x: Vec<f64>,
+    /// Elements per metre of the whole beam: where [`Self::element_at`]
+    /// looks first (the element of a uniform mesh).
+    elements_per_metre: f64,
     /// Node dof `2 node + (0: w, 1: θ)` → free index, `None` when constrained.
     dof_map: Vec<Option<usize>>,
     free_dofs: usize,
@@ -223,11 +226,14 @@ impl BeamModel {
             return Err(BeamError::NoFreeDofs);
         }
 
+        let length = node_x.last().copied().unwrap_or(0.0);
+        let elements_per_metre = (node_x.len() - 1) as f64 / length;
         Ok(Self {
             section,
             spans: spans.to_vec(),
             supports: supports.to_vec(),
             node_x,
+            elements_per_metre,
             dof_map,
             free_dofs,
         })
@@ -389,10 +395,25 @@ impl BeamModel {
         }
         llt.solve_in_place(rhs.as_mut());
         let u: Vec<f64> = (0..self.free_dofs).map(|i| rhs[(i, 0)]).collect();
+        // Downward force: load vector −N(x_load), so by reciprocity
+        // w_probe = −N(x_load)ᵀ u: minus the element's Hermite cubics
+        // weighted by u at its dofs.
         let per_element = (0..self.element_count())
             .map(|e| {
-                self.element_dofs(e)
-                    .map(|d: Option<usize>| d.map_or(0.0, |d| u[d]))
+                let row = self
+                    .element_dofs(e)
+                    .map(|d: Option<usize>| d.map_or(0.0, |d| u[d]));
+                let (x0, h) = (self.node_x[e], self.node_x[e + 1] - self.node_x[e]);
+                let shapes = super::hermite::hermite_coefficients(h);
+                let mut c = [0.0; 4];
+                for (p, cp) in c.iter_mut().enumerate() {
+                    *cp = -(0..4).map(|a| row[a] * shapes[a][p]).sum::<f64>();
+                }
+                ElementCubic {
+                    x0,
+                    inv_h: 1.0 / h,
+                    c,
+                }
             })
             .collect();
         Ok(StaticInfluence {
@@ -415,7 +436,7 @@ impl BeamModel {
         // elements, and every contact step asks again), then search.
         let ne = self.element_count();
         let node = &self.node_x;
-        let guess = ((x / length * ne as f64) as usize).min(ne - 1);
+        let guess = ((x * self.elements_per_metre) as usize).min(ne - 1);
         if (guess == 0 || node[guess] < x) && x <= node[guess + 1] {
             return Some(guess);
         }
@@ -442,9 +463,19 @@ pub struct StaticInfluence {
     x_probe: f64,
     /// `u = K_b⁻¹ N(x_probe)` on the free dofs [m/N].
     u: Vec<f64>,
-    /// `u` at each element's dofs `(w1, θ1, w2, θ2)`, 0 at a fixed dof:
-    /// one contiguous row per element for [`Self::deflection_at`].
-    per_element: Vec<[f64; 4]>,
+    /// Per element: the influence line on it as a cubic in ξ = (x − x₀)/h,
+    /// from `u` at its dofs `(w1, θ1, w2, θ2)` (0 at a fixed dof) and the
+    /// Hermite shapes, for [`Self::deflection_at`].
+    per_element: Vec<ElementCubic>,
+}
+
+/// The influence line on one element: w(ξ) = c₀ + ξ(c₁ + ξ(c₂ + ξ c₃)) at
+/// ξ = (x − x₀)/h.
+#[derive(Clone, Copy, Debug)]
+struct ElementCubic {
+    x0: f64,
+    inv_h: f64,
+    c: [f64; 4],
 }
 
 impl StaticInfluence {
@@ -462,12 +493,12 @@ impl StaticInfluence {
             return 0.0;
         };
         debug_assert_eq!(self.u.len(), beam.free_dof_count());
-        let x0 = beam.node_x[e];
-        let h = beam.node_x[e + 1] - x0;
-        let (n, _) = hermite(((x_load - x0) / h).clamp(0.0, 1.0), h);
-        let row = self.per_element.get(e).copied().unwrap_or([0.0; 4]);
-        // Downward force: load vector −N(x_load); w_probe = N(x_probe)ᵀ K⁻¹ (−N(x_load)).
-        -n.iter().zip(&row).map(|(a, b)| a * b).sum::<f64>()
+        let Some(cubic) = self.per_element.get(e) else {
+            return 0.0;
+        };
+        let xi = ((x_load - cubic.x0) * cubic.inv_h).clamp(0.0, 1.0);
+        let [c0, c1, c2, c3] = cubic.c;
+        c0 + xi * (c1 + xi * (c2 + xi * c3))
     }
 }
 
