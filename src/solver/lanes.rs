@@ -201,8 +201,10 @@ pub(crate) fn scaled_gram_lower<W: Wide, const N: usize>(
     out
 }
 
-/// g_ab = x_aᵀ y_b for all a, b in one pass over the lanes, each sum as
-/// [`dot`]'s; the N vectors of each side equally long.
+/// g_ab = x_aᵀ y_b for all a, b, each sum as [`dot`]'s; the N vectors of
+/// each side equally long. Two rows a per pass over the lanes: 2N
+/// accumulators and the N loaded y_b stay in the sixteen AVX registers,
+/// where N² of them (N = 4) spilled to the stack.
 #[inline(always)]
 pub(crate) fn gram_full<W: Wide, const N: usize>(
     w: W,
@@ -215,23 +217,26 @@ pub(crate) fn gram_full<W: Wide, const N: usize>(
         *v = &v[..n];
     }
     let zero = w.splat(0.0);
-    let mut acc = [[zero; N]; N];
-    for k in 0..n {
-        let mut yk = [zero; N];
-        for b in 0..N {
-            yk[b] = w.load(&ys[b][k]);
-        }
-        for a in 0..N {
-            let xa = w.load(&xs[a][k]);
+    let mut out = [[0.0; N]; N];
+    for a0 in (0..N).step_by(2) {
+        let rows = (N - a0).min(2);
+        let mut acc = [[zero; N]; 2];
+        for k in 0..n {
+            let mut yk = [zero; N];
             for b in 0..N {
-                acc[a][b] = w.add(acc[a][b], w.mul(xa, yk[b]));
+                yk[b] = w.load(&ys[b][k]);
+            }
+            for (r, acc_r) in acc.iter_mut().enumerate().take(rows) {
+                let xa = w.load(&xs[a0 + r][k]);
+                for b in 0..N {
+                    acc_r[b] = w.add(acc_r[b], w.mul(xa, yk[b]));
+                }
             }
         }
-    }
-    let mut out = [[0.0; N]; N];
-    for a in 0..N {
-        for b in 0..N {
-            out[a][b] = w.sum(acc[a][b]);
+        for (r, acc_r) in acc.iter().enumerate().take(rows) {
+            for b in 0..N {
+                out[a0 + r][b] = w.sum(acc_r[b]);
+            }
         }
     }
     out
