@@ -315,12 +315,13 @@ impl McapSink {
     /// cannot be created (missing directory, no permission, …);
     /// [`RecordError::Write`] if the MCAP header cannot be written.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
-        Self::create_compressed(path, ChunkCompression::Zstd)
+        Self::create_compressed(path, ChunkCompression::default())
     }
 
     /// [`create`](Self::create) with the chunks compressed by `compression`
-    /// instead of zstd. The messages, their order and every record but the
-    /// chunks' compressed bytes are the same whatever the choice.
+    /// instead of the default (zstd). The messages and their order are the
+    /// same whatever the choice; only the chunks, and the offsets in the
+    /// indexes that point into the file, differ.
     ///
     /// # Errors
     /// As [`create`](Self::create).

@@ -67,8 +67,6 @@ struct ContactTerms {
     /// Road r and ṙ = v r'(x) under the contact.
     road: f64,
     road_rate: f64,
-    /// Force coefficient f: the step adds f·g (tyre) or −P ψ (force).
-    coef: f64,
     /// ψᵀy, v ∂ψ/∂xᵀ y and ℓᵀz.
     w: f64,
     conv: f64,
@@ -115,8 +113,8 @@ pub struct CoupledStepper<'a> {
     d_prev: Vec<f64>,
     d_curr: Vec<f64>,
     d_next: Vec<f64>,
-    /// Each contact's force coefficient f, gathered for the predictor's
-    /// Σ f ψ (nt).
+    /// Each contact's force coefficient f in the step being taken: the
+    /// step adds f·g (tyre) or −P ψ (force) to the right-hand side (nt).
     coefs: Vec<f64>,
     /// Σ f ψ over the contacts (r), for more than four contacts.
     rhs: Vec<Lane>,
@@ -464,8 +462,13 @@ impl<'a> CoupledStepper<'a> {
         // g = (ψ, −ℓ)) or −P ψ (force) to the right-hand side.
         let (y, z) = split_levels(&self.d_curr, self.rl);
         let (yp, zp) = split_levels(&self.d_prev, self.rl);
-        for (ci, (c, t)) in self.contacts.iter().zip(&mut self.terms).enumerate() {
-            t.coef = if c.is_tyre {
+        let per_contact = self
+            .contacts
+            .iter()
+            .zip(&mut self.terms)
+            .zip(&mut self.coefs);
+        for (ci, ((c, t), coef)) in per_contact.enumerate() {
+            *coef = if c.is_tyre {
                 let (psi, dpsi) = (self.shapes.psi_lanes(ci), self.shapes.dpsi_lanes(ci));
                 let (w, w_prev, dw) = lanes::dot3(w, psi, dpsi, y, yp);
                 let conv = self.vehicles[c.vehicle].velocity * dw;
@@ -502,19 +505,13 @@ impl<'a> CoupledStepper<'a> {
         // Predictor u = B⁻¹ rhs with B the block-diagonal part. Up to four
         // contacts sum rhs = Σ f ψ lane by lane inside the same pass; more
         // build rhs first. Either way the same operations in the same order.
-        for (f, t) in self.coefs.iter_mut().zip(&self.terms) {
-            *f = t.coef;
-        }
         let (y, _) = split_levels(&self.d_curr, rl);
         let (yp, _) = split_levels(&self.d_prev, rl);
         let (yn, _) = split_levels_mut(&mut self.d_next, rl);
         let (alpha, beta, l) = (&self.alpha, &self.beta, &self.lhs_inv_modal);
         let (f, psi) = (&self.coefs[..], self.shapes.psi_all());
-        match f.len() {
-            1 => lanes::combine2_and_scaled_sum::<W, 1>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
-            2 => lanes::combine2_and_scaled_sum::<W, 2>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
-            3 => lanes::combine2_and_scaled_sum::<W, 3>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
-            4 => lanes::combine2_and_scaled_sum::<W, 4>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
+        lanes::by_contact_count!(f.len(), N =>
+            lanes::combine2_and_scaled_sum::<W, N>(w, (alpha, y), (beta, yp), (l, f, psi), yn),
             _ => {
                 self.rhs.fill([0.0; 4]);
                 for (ci, &fc) in f.iter().enumerate() {
@@ -522,7 +519,7 @@ impl<'a> CoupledStepper<'a> {
                 }
                 lanes::combine3(w, (alpha, y), (beta, yp), (l, &self.rhs), yn);
             }
-        }
+        );
         for vb in &self.vehicles {
             let (o, k) = (vb.offset, vb.ndv);
             let (curr, prev) = self.vehicle_scratch.split_at_mut(vb.step_gravity.len());
@@ -534,8 +531,7 @@ impl<'a> CoupledStepper<'a> {
             for ci in vb.contacts.clone() {
                 if self.contacts[ci].is_tyre {
                     // − f B_v⁻¹ℓ, as + (−f) B_v⁻¹ℓ: the same bits.
-                    let f = self.terms[ci].coef;
-                    lanes::axpy(w, -f, &self.lhs_inv_ell[ci], curr);
+                    lanes::axpy(w, -self.coefs[ci], &self.lhs_inv_ell[ci], curr);
                 }
             }
             self.d_next[o..o + k].copy_from_slice(&curr.as_flattened()[..k]);
@@ -579,7 +575,7 @@ impl<'a> CoupledStepper<'a> {
     fn drop_inactive(&mut self) {
         for ci in 0..self.contacts.len() {
             if !self.contact.is_active(ci) {
-                self.terms[ci].coef = 0.0;
+                self.coefs[ci] = 0.0;
             }
         }
         self.woodbury.clear();
@@ -599,13 +595,10 @@ impl<'a> CoupledStepper<'a> {
         // One to four contacts in the update (one vehicle's damped tyres)
         // take fixed-size passes; any other count the general ones, with
         // the same operations in the same order.
-        match self.woodbury.len() {
-            1 => self.modal_update_fixed::<1, W>(w),
-            2 => self.modal_update_fixed::<2, W>(w),
-            3 => self.modal_update_fixed::<3, W>(w),
-            4 => self.modal_update_fixed::<4, W>(w),
+        lanes::by_contact_count!(self.woodbury.len(), N =>
+            self.modal_update_fixed::<N, W>(w),
             _ => self.modal_update_general(w),
-        }
+        );
         let (_, zn) = split_levels_mut(&mut self.d_next, self.rl);
         for (&pb, &lb) in self.woodbury.iter().zip(&self.lambda) {
             let c = &self.contacts[self.damped[pb]];

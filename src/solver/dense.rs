@@ -11,11 +11,10 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// aᵀb by four interleaved partial sums (entries k mod 4), added pairwise at
-/// the end: equal to [`dot`] to rounding, and several times faster for the
-/// r-long modal vectors of the steppers, whose sequential sum waits on each
-/// addition in turn while four lanes overlap (and pack into SIMD registers).
-#[inline(always)]
-#[cfg_attr(not(test), allow(dead_code))]
+/// the end: equal to [`dot`] to rounding. The order the steppers' modal dots
+/// keep (`solver::lanes`, [`dot4_with3`]); the reference their tests compare
+/// with bit for bit.
+#[cfg(test)]
 pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -34,7 +33,7 @@ pub(crate) fn dot4(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// (aᵀx, aᵀy, aᵀz) in one pass over a and the three vectors, each summed
-/// as [`dot4`] (the same bits as three calls): a probe's displacement,
+/// as `dot4` (the same bits as three calls): a probe's displacement,
 /// velocity and acceleration from one read of its mode shapes.
 #[inline(always)]
 pub(crate) fn dot4_with3(a: &[f64], x: &[f64], y: &[f64], z: &[f64]) -> (f64, f64, f64) {

@@ -7,12 +7,41 @@
 //! nothing else. The padding entries are zero in every vector, so they add
 //! nothing to a sum and stay zero through every update.
 //!
-//! The sums keep [`crate::solver::dense::dot4`]'s order (entry k in lane
+//! The sums keep `dense::dot4`'s order (entry k in lane
 //! k mod 4, lanes added pairwise at the end), so a stepper moved to lanes
 //! gives the same bits as before.
 
 /// Four consecutive entries of a modal vector.
 pub(crate) type Lane = [f64; 4];
+
+/// Dispatches on a contact count: `$fixed` with `const $N: usize` set to n
+/// for n = 1 … 4 (one vehicle's wheels: code on N-sized arrays that the
+/// compiler unrolls into registers), `$general` for any other count. The
+/// fixed and general code must do the same operations in the same order.
+macro_rules! by_contact_count {
+    ($n:expr, $N:ident => $fixed:expr, _ => $general:expr $(,)?) => {
+        match $n {
+            1 => {
+                const $N: usize = 1;
+                $fixed
+            }
+            2 => {
+                const $N: usize = 2;
+                $fixed
+            }
+            3 => {
+                const $N: usize = 3;
+                $fixed
+            }
+            4 => {
+                const $N: usize = 4;
+                $fixed
+            }
+            _ => $general,
+        }
+    };
+}
+pub(crate) use by_contact_count;
 
 /// Chunks holding `r` entries.
 #[inline]
@@ -570,10 +599,15 @@ mod tests {
     use super::{
         add_scaled, axpy, combine2, combine2_and_combination, combine2_and_scaled_sum, combine3,
         dot, dot3, dots_each, dots_with, gram_full, matvec_columns, product,
-        product_and_add_scaled, scaled_gram_lower, subtract_combination, to_lanes, Portable,
+        product_and_add_scaled, scaled_gram_lower, subtract_combination, to_lanes, Lane, Portable,
     };
     use crate::solver::dense;
     use crate::solver::dense::{dot4, dot4_with3, dot4x3};
+
+    /// The bits of every entry, for exact comparisons.
+    fn bits(v: &[Lane]) -> Vec<u64> {
+        v.as_flattened().iter().map(|x| x.to_bits()).collect()
+    }
 
     /// 19 entries of a sine of frequency `s`, in lanes (the last one padded).
     fn wave(s: f64) -> Vec<[f64; 4]> {
@@ -703,12 +737,6 @@ mod tests {
         for (cb, xb) in c.iter().zip(&x) {
             axpy(Portable, -cb, xb, &mut each);
         }
-        let bits = |v: &[[f64; 4]]| {
-            v.as_flattened()
-                .iter()
-                .map(|x| x.to_bits())
-                .collect::<Vec<_>>()
-        };
         assert_eq!(bits(&once), bits(&each));
     }
 
@@ -721,12 +749,6 @@ mod tests {
         let z = [v(0.9), v(1.7), v(0.2), v(3.3)];
         let f = [3.5e4, -2.0e-3, 1.0, -7.7e5];
         let zs: Vec<_> = z.iter().flat_map(|v| v.iter().copied()).collect();
-        let bits = |v: &[[f64; 4]]| {
-            v.as_flattened()
-                .iter()
-                .map(|x| x.to_bits())
-                .collect::<Vec<_>>()
-        };
         for n in 1..=4 {
             let mut sum = vec![[0.0; 4]; a.len()];
             for (fj, zj) in f.iter().zip(&z).take(n) {
@@ -769,12 +791,6 @@ mod tests {
     #[test]
     fn product_and_add_scaled_gives_the_bits_of_each() {
         let (a, x, y) = (wave(0.4), wave(1.9), wave(0.13));
-        let bits = |v: &[[f64; 4]]| {
-            v.as_flattened()
-                .iter()
-                .map(|x| x.to_bits())
-                .collect::<Vec<_>>()
-        };
         let (mut p, mut q) = (vec![[0.0; 4]; a.len()], vec![[0.0; 4]; a.len()]);
         product_and_add_scaled(Portable, &a, (&x, -3.7e-2, &y), &mut p, &mut q);
         let (mut p1, mut q1) = (vec![[0.0; 4]; a.len()], vec![[0.0; 4]; a.len()]);

@@ -572,18 +572,15 @@ impl<'a> ImplicitStepper<'a> {
         );
         let shapes = (&force[..], self.shapes.psi_all());
         let out_modal = modal_mut(out, rl);
-        match self.contacts.len() {
-            1 => lanes::combine2_and_combination::<W, 1>(w, damping, stiffness, shapes, out_modal),
-            2 => lanes::combine2_and_combination::<W, 2>(w, damping, stiffness, shapes, out_modal),
-            3 => lanes::combine2_and_combination::<W, 3>(w, damping, stiffness, shapes, out_modal),
-            4 => lanes::combine2_and_combination::<W, 4>(w, damping, stiffness, shapes, out_modal),
+        lanes::by_contact_count!(self.contacts.len(), N =>
+            lanes::combine2_and_combination::<W, N>(w, damping, stiffness, shapes, out_modal),
             _ => {
                 lanes::combine2(w, damping, stiffness, out_modal);
                 for (ci, &f) in force.iter().enumerate() {
                     lanes::axpy(w, f, self.shapes.psi_lanes(ci), out_modal);
                 }
             }
-        }
+        );
         for (c, &f) in self.contacts.iter().zip(force.iter()) {
             if c.is_tyre {
                 let o = rp + c.dof_offset;
@@ -855,13 +852,10 @@ impl<'a> ImplicitStepper<'a> {
         // One to four tyres in the update (one vehicle) take fixed-size
         // passes; any other count the general ones, with the same operations
         // in the same order.
-        match m {
-            1 => self.modal_update_fixed::<1, W>(w),
-            2 => self.modal_update_fixed::<2, W>(w),
-            3 => self.modal_update_fixed::<3, W>(w),
-            4 => self.modal_update_fixed::<4, W>(w),
+        lanes::by_contact_count!(m, N =>
+            self.modal_update_fixed::<N, W>(w),
             _ => self.modal_update_general(w),
-        }
+        );
         for (b, &pb) in self.woodbury.iter().enumerate() {
             let cb = self.tyres[pb];
             let lb = self.lambda[b];
